@@ -125,3 +125,62 @@ def markdown_table(summary: dict[str, dict[str, dict]]) -> str:
                          f"{worst[0]} ({worst[1]:.2f}) | {s['mean_success_step']} | "
                          f"{s['mean_wall_s']:.2f} | {s['failures']} |")
     return "\n".join(lines)
+
+
+_DETERMINISTIC_FIELDS = ("success", "steps", "success_step", "final_progress", "failure")
+_SHARD_META_FIELDS = ("episodes_per_instance", "seeds", "horizon_control_steps", "backend")
+
+
+def merge_shards(shards: list[dict], names: list[str] | None = None) -> tuple[list[dict], dict]:
+    """Merge evaluation JSONs (``{"meta", "episodes"}``, e.g. runs of disjoint families in
+    parallel processes, or a stopped run plus its continuation) into one record list.
+
+    An episode is keyed by ``(instance_id, seed)``. The env is deterministic, so an episode
+    present in two shards must agree on :data:`_DETERMINISTIC_FIELDS`; a disagreement
+    raises ``ValueError`` naming the episode and both shards. Shards must share
+    :data:`_SHARD_META_FIELDS`. Returns the records (first occurrence kept, in shard order)
+    and a meta dict listing every shard's command and commit plus the duplicate count.
+    """
+    if not shards:
+        raise ValueError("merge_shards: no shards given")
+    names = names or [f"shard {i}" for i in range(len(shards))]
+    ref = shards[0]["meta"]
+    for name, shard in zip(names, shards, strict=True):
+        for field in _SHARD_META_FIELDS:
+            if shard["meta"].get(field) != ref.get(field):
+                raise ValueError(f"merge: {name} has {field}={shard['meta'].get(field)!r}, "
+                                 f"{names[0]} has {ref.get(field)!r}")
+    seen: dict[tuple[str, int], tuple[str, dict]] = {}
+    records: list[dict] = []
+    duplicates = 0
+    for name, shard in zip(names, shards, strict=True):
+        for r in shard["episodes"]:
+            key = (r["instance_id"], int(r["seed"]))
+            if key in seen:
+                first_name, first = seen[key]
+                diff = [f for f in _DETERMINISTIC_FIELDS if first.get(f) != r.get(f)]
+                if diff:
+                    raise ValueError(
+                        f"merge: episode {key[0]} seed {key[1]} differs between {first_name} "
+                        f"and {name} in {diff}: "
+                        f"{[first.get(f) for f in diff]} vs {[r.get(f) for f in diff]}")
+                duplicates += 1
+                continue
+            seen[key] = (name, r)
+            records.append(r)
+    meta = {field: ref.get(field) for field in _SHARD_META_FIELDS}
+    meta["shards"] = [{"file": name, "command": s["meta"].get("command"),
+                       "git_commit": s["meta"].get("git_commit"), "date": s["meta"].get("date"),
+                       "episodes": len(s["episodes"])}
+                      for name, s in zip(names, shards, strict=True)]
+    meta["duplicate_episodes_checked_identical"] = duplicates
+    return records, meta
+
+
+def missing_episodes(records: Iterable[dict], families: Iterable[str], splits: Iterable[str],
+                     episodes: int, seed: int = 0) -> list[tuple[str, int]]:
+    """The ``(instance_id, seed)`` pairs of the full evaluation that ``records`` lacks."""
+    have = {(r["instance_id"], int(r["seed"])) for r in records}
+    config = EvalConfig(families=tuple(families), splits=tuple(splits), episodes=episodes,
+                        seed=seed)
+    return [(i, s) for _, _, i, s in config.jobs() if (i, s) not in have]

@@ -12,9 +12,15 @@ import pytest
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RotationMatrix
 
-from dart_drake.models.objects.registry import instance_params
+from dart_drake.models.objects.registry import instance_params, list_instances
 from dart_drake.oracle_episode import EpisodeLoop, episode_scenario, run_env_episode, run_episode
-from dart_drake.oracle_eval import EvalConfig, markdown_table, summarize
+from dart_drake.oracle_eval import (
+    EvalConfig,
+    markdown_table,
+    merge_shards,
+    missing_episodes,
+    summarize,
+)
 from dart_drake.oracle_geometry import (
     front_gap,
     palm_rotation,
@@ -157,6 +163,47 @@ def test_summarize_counts_and_table():
     assert s["per_instance"]["box/seen/002"] == 0.0
     assert "| box | seen | 4 | 4 | **0.750** (3/4) | box/seen/002 (0.00)" in markdown_table(
         summarize(recs))
+
+
+def _shard(instances_seeds, **meta):
+    base = {"episodes_per_instance": 2, "seeds": "0..1", "horizon_control_steps": 250,
+            "backend": "env", "command": "python scripts/oracle.py ...", "git_commit": "x"}
+    return {"meta": {**base, **meta}, "episodes": [
+        {"family": i.split("/")[0], "split": i.split("/")[1], "instance_id": i, "seed": s,
+         "success": True, "steps": 100 + s, "success_step": 100 + s, "final_progress": 0.9,
+         "failure": None, "wall_s": 1.0} for i, s in instances_seeds]}
+
+
+def test_merge_shards_dedups_identical_and_rejects_disagreement():
+    a = _shard([("box/seen/000", 0), ("box/seen/000", 1)])
+    b = _shard([("box/seen/000", 1), ("laptop/seen/000", 0)])
+    records, meta = merge_shards([a, b], names=["a.json", "b.json"])
+    assert [(r["instance_id"], r["seed"]) for r in records] == [
+        ("box/seen/000", 0), ("box/seen/000", 1), ("laptop/seen/000", 0)]
+    assert meta["duplicate_episodes_checked_identical"] == 1
+    assert [s["file"] for s in meta["shards"]] == ["a.json", "b.json"]
+    assert missing_episodes(records, ["laptop"], ["seen"], 2)[:1] == [("laptop/seen/000", 1)]
+    b["episodes"][0]["steps"] = 7
+    with pytest.raises(ValueError, match=r"box/seen/000 seed 1 differs.*steps"):
+        merge_shards([a, b], names=["a.json", "b.json"])
+    with pytest.raises(ValueError, match="backend"):
+        merge_shards([a, _shard([], backend="station")])
+
+
+def test_script_merge(tmp_path):
+    paths = []
+    for name, eps in (("a", [("box/seen/000", 0)]), ("b", [("box/seen/000", 1)])):
+        paths.append(tmp_path / f"{name}.json")
+        paths[-1].write_text(json.dumps(_shard(eps)))
+    out, report = tmp_path / "all.json", tmp_path / "all.md"
+    r = subprocess.run([sys.executable, str(SCRIPT), "--merge", *map(str, paths), "--out",
+                        str(out), "--report", str(report)], capture_output=True, text=True,
+                       check=True)
+    assert "| box | seen | 1 | 2 | **1.000** (2/2)" in r.stdout
+    data = json.loads(out.read_text())
+    assert data["summary"]["box"]["seen"]["episodes"] == 2 and len(data["meta"]["shards"]) == 2
+    assert data["meta"]["missing_episodes"] == 2 * len(list_instances("box", "seen")) - 2
+    assert "--merge" in report.read_text()
 
 
 def test_script_smoke_mode(tmp_path):
