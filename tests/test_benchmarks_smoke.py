@@ -16,6 +16,7 @@ BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
     ("physics.py", ["--quick"]),
     ("perception.py", ["--quick"]),
     ("ltl.py", ["--test"]),
+    ("render_cost.py", ["--quick"]),
 ])
 def test_benchmark_quick_mode_reports_json(script, args, tmp_path):
     out = tmp_path / "report.json"
