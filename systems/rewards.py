@@ -1,8 +1,10 @@
 """Dense task rewards (DexArt's three-stage rewards, per family) and the optional
 max-affordance-point reward, as a pure function and as a LeafSystem.
 
-Stages (DexArt): 1 = the palm is farther than ``stage_distance`` (0.2 m) from the handle
-frame; 2 = near, without firm contact; 3 = firm contact. Firm contact per family:
+Stages (DexArt): 1 = the palm is farther than ``stage_distance`` from the handle frame
+(0.1 m for the toilet and trashcan, 0.2 m for the others, as DexArt's toilet vs its
+laptop/faucet/bucket); 2 = near, without firm contact; 3 = firm contact. Firm contact
+per family:
 
 =========  ===========================  =============  ====================  ======
 family     firm contact                 penalty c      progress term uses    extra
@@ -22,18 +24,21 @@ distance, p the progress, t the control step after the action, H the horizon:
 * ``reach``: stage 1: −0.1·min(d, 0.5);
 * ``negative_progress`` (laptop, box, toilet, trashcan): stages 1–2: 0.5·p_raw if the
   unclipped progress p_raw < 0 (the part pushed the wrong way);
-* ``contact``: stages 2–3: +0.2 if firm contact; ``arm_contact``: stages 2–3: −0.1 if an
-  arm link touches the object;
+* ``contact``: stages 2–3: +0.2 if firm contact; ``arm_contact``: stages 2–3: −0.1 per
+  arm link touching the object (DexArt sums its arm-link contacts; the bucket: −0.1 if
+  any arm link does);
 * ``progress``: stage 3: +1.0·p;
-* ``early_success``: stage 3 and the task's success predicate: +(H − t)·1.2·p (not for
-  the bucket, as DexArt);
+* ``early_success``: stage 3 and the task's success predicate: +(H − t)·1.2·p, paid
+  once per episode (DexArt ends the episode at that step; an episode that goes on, as
+  with ``success="ltl"``, does not collect it again); not for the bucket, as DexArt;
 * ``action_penalty``: −c·0.01·Σ clip(q̇_robot, ±1)² over all arm and hand joints;
 * ``controller_penalty``: −c·1e3·e², e = ‖Δp_palm − v_cmd·T‖ the palm's Cartesian
   tracking error over the step (v_cmd the commanded linear palm velocity);
 * bucket only (DexArt's bucket reward): ``palm_down`` stages 2–3: +0.2·(palm normal ·
   −z) (DexArt rewards its palm axis pointing up; our reading: the Shadow palm facing
-  down onto the bail); ``base_touch`` stages 2–3: −0.2·(hand parts touching only the
-  bucket body)/6; ``object_velocity`` stage 2: −0.01(‖v‖ + ‖ω‖) of the bucket;
+  down onto the bail); ``base_touch`` stages 2–3: −0.2·(hand parts touching the
+  bucket body, whether or not they also touch the handle)/6; ``object_velocity``
+  stage 2: −0.01(‖v‖ + ‖ω‖) of the bucket;
   ``handle_progress`` stages 2–3: +0.5·p; ``finger_touch`` stages 2–3:
   +0.2·p·(hand parts on the handle)/6; ``lift_palm`` and ``lift_height`` stage 3 while
   the lift h < 0.3 m: +100·Δz_palm and +10·h/0.3. Bucket stage 3 also needs p ≥ 0.5.
@@ -69,16 +74,18 @@ class FamilyReward:
     negative_progress: bool = False
     bucket: bool = False
     stage_distance: float = 0.2
+    #: −0.1 per arm link on the object (True) or −0.1 if any (False: DexArt's bucket).
+    arm_contact_count: bool = True
 
 
 FAMILY_REWARDS: dict[str, FamilyReward] = {
     "laptop": FamilyReward(2, True, 0.01, negative_progress=True),
     "box": FamilyReward(2, True, 0.01, negative_progress=True),
-    "toilet": FamilyReward(2, False, 0.005, negative_progress=True),
-    "trashcan": FamilyReward(2, False, 0.005, negative_progress=True),
+    "toilet": FamilyReward(2, False, 0.005, negative_progress=True, stage_distance=0.1),
+    "trashcan": FamilyReward(2, False, 0.005, negative_progress=True, stage_distance=0.1),
     "faucet": FamilyReward(2, True, 0.01, progress_is_angle=True),
     "dispenser": FamilyReward(2, True, 0.01, progress_is_angle=True),
-    "bucket": FamilyReward(3, False, 0.1, bucket=True),
+    "bucket": FamilyReward(3, False, 0.1, bucket=True, arm_contact_count=False),
 }
 
 TERM_NAMES: tuple[str, ...] = (
@@ -121,7 +128,7 @@ class RewardInputs:
     fingers_on_functional: int
     palm_on_functional: bool
     arm_on_object: bool
-    hand_parts_only_on_rest: int
+    hand_parts_on_rest: int  # finger groups + palm touching a non-functional object body
     robot_qvel: np.ndarray
     cartesian_error: float
     step: int
@@ -131,6 +138,8 @@ class RewardInputs:
     lift: float = 0.0
     object_speed: float = 0.0  # ‖v‖ + ‖ω‖ of the object base
     mpo_distance: float | None = None
+    arm_links_on_object: int = 0
+    early_success_paid: bool = False  # an earlier step of the episode collected it
 
 
 def stage(spec: FamilyReward, x: RewardInputs) -> int:
@@ -156,7 +165,7 @@ def dense_reward_terms(spec: FamilyReward, x: RewardInputs,
     r = dict.fromkeys(TERM_NAMES, 0.0)
     s = stage(spec, x)
     contact = float(firm_contact(spec, x))
-    arm = float(x.arm_on_object)
+    arm = float(x.arm_links_on_object if spec.arm_contact_count else x.arm_on_object)
     if s == 1:
         r["reach"] = -0.1 * min(x.palm_distance, 0.5)
     else:
@@ -168,7 +177,7 @@ def dense_reward_terms(spec: FamilyReward, x: RewardInputs,
         _bucket_terms(r, s, x)
     elif s == 3:
         r["progress"] = 1.0 * x.progress
-        if x.success:
+        if x.success and not x.early_success_paid:
             r["early_success"] = (x.horizon - x.step) * 1.2 * x.progress
     qv = np.clip(np.asarray(x.robot_qvel, float), -1.0, 1.0)
     r["action_penalty"] = -spec.penalty_scale * 0.01 * float(np.sum(qv**2))
@@ -182,7 +191,7 @@ def _bucket_terms(r: dict[str, float], s: int, x: RewardInputs) -> None:
     if s == 1:  # DexArt assigns the reach term, dropping the palm/base terms
         return
     r["palm_down"] = 0.2 * -x.palm_normal_z
-    r["base_touch"] = -0.2 * x.hand_parts_only_on_rest / 6.0
+    r["base_touch"] = -0.2 * x.hand_parts_on_rest / 6.0
     touched = (x.fingers_on_functional + int(x.palm_on_functional)) / 6.0
     r["handle_progress"] = 0.5 * x.progress
     r["finger_touch"] = 0.2 * x.progress * touched
@@ -195,7 +204,8 @@ def _bucket_terms(r: dict[str, float], s: int, x: RewardInputs) -> None:
 
 def measure(task, robot: Robot, plant_context: Context, contacts: ContactResults,
             action: np.ndarray, prev_palm_W: np.ndarray, step: int, horizon: int,
-            period: float = CONTROL_PERIOD, mpo_W: np.ndarray | None = None) -> RewardInputs:
+            period: float = CONTROL_PERIOD, mpo_W: np.ndarray | None = None,
+            early_success_paid: bool = False) -> RewardInputs:
     """:class:`RewardInputs` of the state in ``plant_context`` after one control step
     from a state whose palm centre was at ``prev_palm_W`` under ``action``."""
     plant = task.plant
@@ -211,8 +221,7 @@ def measure(task, robot: Robot, plant_context: Context, contacts: ContactResults
                            plant.GetVelocities(plant_context, robot.hand_instance)])
     v_cmd = np.clip(np.asarray(action, float)[0:3], -1.0, 1.0) * MAX_LINEAR
     err = float(np.linalg.norm(palm - np.asarray(prev_palm_W) - v_cmd * period))
-    only_rest = len(summary.fingers_on_object - summary.fingers_on_functional) + int(
-        summary.palm_on_object and not summary.palm_on_functional)
+    on_rest = len(summary.fingers_on_rest) + int(summary.palm_on_rest)
     extra = {}
     if isinstance(task, BucketTask):
         V = task.obj.base_body.EvalSpatialVelocityInWorld(plant_context)
@@ -224,11 +233,12 @@ def measure(task, robot: Robot, plant_context: Context, contacts: ContactResults
         progress_raw=float(raw), success=bool(task.is_success(plant_context)),
         fingers_on_functional=summary.num_fingers_on_functional,
         palm_on_functional=summary.palm_on_functional, arm_on_object=summary.arm_on_object,
-        hand_parts_only_on_rest=only_rest, robot_qvel=qvel, cartesian_error=err, step=step,
+        hand_parts_on_rest=on_rest, robot_qvel=qvel, cartesian_error=err, step=step,
         horizon=horizon, palm_normal_z=float(X_WP.rotation().multiply(PALM_NORMAL_P)[2]),
         palm_dz=float(palm[2] - prev_palm_W[2]),
         mpo_distance=None if mpo_W is None else float(np.linalg.norm(palm - mpo_W)),
-        **extra)
+        arm_links_on_object=summary.num_arm_links_on_object,
+        early_success_paid=early_success_paid, **extra)
 
 
 class TaskRewardSystem(LeafSystem):
@@ -246,7 +256,8 @@ class TaskRewardSystem(LeafSystem):
       - ``stage`` (vector, 1): 1, 2 or 3.
     State (discrete, updated every ``period`` at offset 0, i.e. at the start of each
     control step): the palm centre in the world at the step's start (for the tracking
-    error and the palm's rise). The step index is ``round(t / period)``. Read the outputs
+    error and the palm's rise), and whether an earlier step paid ``early_success``.
+    The step index is ``round(t / period)``. Read the outputs
     at the end of a step (after ``AdvanceTo(t_k + period)``).
     """
 
@@ -271,6 +282,7 @@ class TaskRewardSystem(LeafSystem):
         self._action_port = self.DeclareVectorInputPort("actions", ACTION_SIZE)
         self._mpo_port = self.DeclareVectorInputPort("mpo", 4)
         self._palm_state = self.DeclareDiscreteState(3)
+        self._paid_state = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         self._scratch = self.DeclareCacheEntry(
             "scratch plant context",
@@ -281,7 +293,8 @@ class TaskRewardSystem(LeafSystem):
             "terms", ValueProducer(allocate=lambda: AbstractValue.Make((dict(), 1)),
                                    calc=self._calc_terms),
             prerequisites_of_calc={self.all_input_ports_ticket(), self.time_ticket(),
-                                   self.discrete_state_ticket(self._palm_state)})
+                                   self.discrete_state_ticket(self._palm_state),
+                                   self.discrete_state_ticket(self._paid_state)})
         ticket = {self._terms.ticket()}
         self.DeclareAbstractOutputPort("reward_terms", lambda: AbstractValue.Make(dict()),
                                        self._calc_terms_out, prerequisites_of_calc=ticket)
@@ -300,6 +313,12 @@ class TaskRewardSystem(LeafSystem):
         return self._robot.palm_body.EvalPoseInWorld(plant_context).multiply(PALM_CENTER_P)
 
     def _update(self, context: Context, discrete_state) -> None:
+        # The context still holds the end of the previous step: its terms are the ones
+        # the env read (a cache hit), so a bonus paid there is remembered here. At t = 0
+        # there is no previous step (the reset state is not a step's outcome).
+        if (round(context.get_time() / self._period) >= 1
+                and self._terms.Eval(context)[0]["early_success"] != 0.0):
+            discrete_state.get_mutable_vector(self._paid_state).SetAtIndex(0, 1.0)
         discrete_state.get_mutable_vector(self._palm_state).SetFromVector(
             self.palm_position(self._scratch.Eval(context)))
 
@@ -307,6 +326,7 @@ class TaskRewardSystem(LeafSystem):
         """Start an episode at the state of ``plant_context`` (this system's context)."""
         context.get_mutable_discrete_state(self._palm_state).SetFromVector(
             self.palm_position(plant_context))
+        context.get_mutable_discrete_state(self._paid_state).SetFromVector([0.0])
 
     def _calc_terms(self, context: Context, value: AbstractValue) -> None:
         mpo = np.asarray(self._mpo_port.Eval(context), float)
@@ -315,7 +335,8 @@ class TaskRewardSystem(LeafSystem):
                     self._contact_port.Eval(context), self._action_port.Eval(context),
                     context.get_discrete_state(self._palm_state).get_value(),
                     int(round(context.get_time() / self._period)), self._horizon,
-                    self._period, mpo_W)
+                    self._period, mpo_W,
+                    context.get_discrete_state(self._paid_state).get_value()[0] > 0.5)
         value.set_value((dense_reward_terms(self._spec, x, self._config), stage(self._spec, x)))
 
     def _calc_terms_out(self, context: Context, output: AbstractValue) -> None:

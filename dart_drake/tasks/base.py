@@ -50,6 +50,12 @@ class ContactSummary:
     arm_on_object: bool
     #: another hand body (wrist, forearm: ``hand_bodies``) touches the object.
     other_hand_on_object: bool = False
+    #: how many arm links touch the object (DexArt's arm-contact penalty counts them).
+    num_arm_links_on_object: int = 0
+    #: finger groups / the palm touching a non-functional object body (the bucket's
+    #: body), whether or not they also touch the functional part.
+    fingers_on_rest: frozenset[str] = frozenset()
+    palm_on_rest: bool = False
 
     @property
     def hand_on_object(self) -> bool:
@@ -168,8 +174,8 @@ class ArticulatedTask:
         ``contact_results`` defaults to the plant's contact-results output."""
         if contact_results is None:
             contact_results = self.contact_results(plant_context)
-        f_func, f_obj = set(), set()
-        palm_func = palm_obj = arm_any = arm_obj = other_obj = False
+        f_func, f_obj, f_rest, arm_links = set(), set(), set(), set()
+        palm_func = palm_obj = palm_rest = arm_any = other_obj = False
         for a, b in self._contact_pairs(contact_results):
             for me, other in ((a, b), (b, a)):
                 if me is None:
@@ -180,16 +186,22 @@ class ArticulatedTask:
                         f_func.add(self._finger_of[me])
                     if on_obj:
                         f_obj.add(self._finger_of[me])
+                        if not on_func:
+                            f_rest.add(self._finger_of[me])
                 elif me == self._palm:
                     palm_func |= on_func
                     palm_obj |= on_obj
+                    palm_rest |= on_obj and not on_func
                 elif me in self._arm and other not in self._arm:
                     arm_any = True
-                    arm_obj |= on_obj
+                    if on_obj:
+                        arm_links.add(me)
                 elif me in self._other_hand:
                     other_obj |= on_obj
         return ContactSummary(frozenset(f_func), palm_func, frozenset(f_obj), palm_obj,
-                              arm_any, arm_obj, other_obj)
+                              arm_any, bool(arm_links), other_obj,
+                              num_arm_links_on_object=len(arm_links),
+                              fingers_on_rest=frozenset(f_rest), palm_on_rest=palm_rest)
 
     # ---- propositions --------------------------------------------------------------
     def is_approached(self, plant_context) -> bool:

@@ -21,12 +21,13 @@ from dart_drake.systems.rewards import (
 )
 from dart_drake.systems.scenario import Scenario
 from dart_drake.tasks import make_task
+from dart_drake.tasks.base import ContactSummary
 
 
 def _x(**kw) -> RewardInputs:
     base = dict(palm_distance=0.35, progress=0.0, progress_raw=0.0, success=False,
                 fingers_on_functional=0, palm_on_functional=False, arm_on_object=False,
-                hand_parts_only_on_rest=0, robot_qvel=np.zeros(30), cartesian_error=0.0,
+                hand_parts_on_rest=0, robot_qvel=np.zeros(30), cartesian_error=0.0,
                 step=10, horizon=250)
     base.update(kw)
     return RewardInputs(**base)
@@ -76,14 +77,39 @@ def test_firm_contact_rules_per_family():
 
 def test_stage3_progress_early_success_and_arm_contact_laptop():
     x = _x(palm_distance=0.05, fingers_on_functional=3, palm_on_functional=True,
-           progress=0.97, progress_raw=0.97, success=True, arm_on_object=True, step=100)
+           progress=0.97, progress_raw=0.97, success=True, arm_on_object=True,
+           arm_links_on_object=1, step=100)
     t = _nonzero(dense_reward_terms(FAMILY_REWARDS["laptop"], x))
     assert t == pytest.approx({"contact": 0.2, "arm_contact": -0.1, "progress": 0.97,
                                "early_success": 150 * 1.2 * 0.97})
+    # paid once: a later step of the same episode does not collect it again
+    later = _nonzero(dense_reward_terms(FAMILY_REWARDS["laptop"], _x(
+        **{**x.__dict__, "step": 101, "early_success_paid": True})))
+    assert "early_success" not in later and later["progress"] == pytest.approx(0.97)
+
+
+def test_arm_contact_counts_links_except_for_the_bucket():
+    # DexArt: −0.1 per arm link touching the object; its bucket: −0.1 if any does
+    x = _x(palm_distance=0.05, arm_on_object=True, arm_links_on_object=3)
+    for family in ("laptop", "faucet", "toilet", "box", "trashcan", "dispenser"):
+        assert dense_reward_terms(FAMILY_REWARDS[family], x)["arm_contact"] == pytest.approx(
+            -0.3), family
+    bucket = _x(palm_distance=0.05, arm_on_object=True, arm_links_on_object=3)
+    assert dense_reward_terms(FAMILY_REWARDS["bucket"], bucket)["arm_contact"] == pytest.approx(
+        -0.1)
+
+
+def test_stage_distance_is_dexarts_per_family():
+    # DexArt's toilet reaching stage ends at 0.1 m, its laptop/faucet/bucket at 0.2 m
+    x = _x(palm_distance=0.15)
+    for family, expected in (("toilet", 1), ("trashcan", 1), ("laptop", 2), ("box", 2),
+                             ("faucet", 2), ("dispenser", 2), ("bucket", 2)):
+        assert stage(FAMILY_REWARDS[family], x) == expected, family
 
 
 def test_stage2_contact_and_negative_progress_toilet():
-    x = _x(palm_distance=0.1, fingers_on_functional=1, progress_raw=-0.2, arm_on_object=True)
+    x = _x(palm_distance=0.08, fingers_on_functional=1, progress_raw=-0.2, arm_on_object=True,
+           arm_links_on_object=1)
     t = _nonzero(dense_reward_terms(FAMILY_REWARDS["toilet"], x))
     assert t == pytest.approx({"arm_contact": -0.1, "negative_progress": -0.1})
     # faucets have no negative-progress term
@@ -111,11 +137,11 @@ def test_faucet_progress_is_the_turned_angle():
 def test_bucket_terms_by_stage():
     spec = FAMILY_REWARDS["bucket"]
     s1 = _nonzero(dense_reward_terms(spec, _x(palm_distance=0.4, palm_normal_z=-1.0,
-                                               hand_parts_only_on_rest=3)))
+                                               hand_parts_on_rest=3)))
     assert s1 == pytest.approx({"reach": -0.04})  # DexArt overwrites with the reach term
     s2 = _nonzero(dense_reward_terms(spec, _x(
         palm_distance=0.1, fingers_on_functional=2, palm_on_functional=True, progress=0.4,
-        palm_normal_z=-0.5, hand_parts_only_on_rest=1, object_speed=2.0)))
+        palm_normal_z=-0.5, hand_parts_on_rest=1, object_speed=2.0)))
     assert s2 == pytest.approx({"palm_down": 0.1, "base_touch": -0.2 / 6,
                                 "handle_progress": 0.2, "finger_touch": 0.2 * 0.4 * 3 / 6,
                                 "object_velocity": -0.02})
@@ -145,6 +171,82 @@ def test_mpr_term_is_clipped_and_off_by_default():
 def test_reward_config_validation(field, value):
     with pytest.raises(ValueError, match=field):
         RewardConfig(**{field: value})
+
+
+class _FirmSuccessTask:
+    """The real task, except that the handle is where the palm is, the hand always has
+    firm contact and the task is solved: every step is stage 3 with success true."""
+
+    def __init__(self, task):
+        self._task = task
+
+    def __getattr__(self, name):
+        return getattr(self._task, name)
+
+    def contact_summary(self, plant_context, contacts=None):
+        return ContactSummary(frozenset({"ff", "mf", "th"}), True, frozenset({"ff", "mf", "th"}),
+                              True, False, False)
+
+    def is_success(self, plant_context):
+        return True
+
+    def handle_position(self, plant_context):
+        return self._task.palm_position(plant_context)
+
+
+def _reward_diagram(task_wrapper=None, config=None, joint_fraction=0.0):
+    """The laptop station + TaskRewardSystem with the arm and hand held where they are,
+    the screen ``joint_fraction`` of the way from closed to open."""
+    station = build_env_station(Scenario(object_instance="laptop/seen/000"))
+    plant, robot = station.plant, station.robot
+    task = make_task(plant, station.obj, robot.palm_body, robot.hand.finger_bodies,
+                     robot.arm_bodies, PALM_CENTER_P)
+    if task_wrapper is not None:
+        task = task_wrapper(task)
+    builder = DiagramBuilder()
+    st = builder.AddSystem(station.diagram)
+    rs = builder.AddSystem(TaskRewardSystem(task, robot, horizon=250, config=config))
+    builder.Connect(st.GetOutputPort("plant_state"), rs.GetInputPort("plant_state"))
+    builder.Connect(st.GetOutputPort("contact_results"), rs.GetInputPort("contact_results"))
+    builder.ExportInput(rs.GetInputPort("actions"), "actions")
+    builder.ExportInput(rs.GetInputPort("mpo"), "mpo")
+    builder.ExportInput(st.GetInputPort("arm.desired_state"), "arm")
+    builder.ExportInput(st.GetInputPort("hand.desired_state"), "hand")
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    ctx = sim.get_mutable_context()
+    pc = plant.GetMyMutableContextFromRoot(ctx)
+    set_object_pose(station, pc, NOMINAL_POSE["laptop"])
+    obj = station.obj
+    obj.joint.set_angle(pc, obj.q_start + joint_fraction * (obj.q_goal - obj.q_start))
+    diagram.GetInputPort("arm").FixValue(ctx, plant.GetPositionsAndVelocities(pc, robot.arm))
+    hq = np.array([j.get_angle(pc) for j in robot.hand.actuated_joints])
+    diagram.GetInputPort("hand").FixValue(ctx, np.concatenate([hq, np.zeros(20)]))
+    diagram.GetInputPort("actions").FixValue(ctx, np.zeros(26))
+    diagram.GetInputPort("mpo").FixValue(ctx, np.zeros(4))
+    return sim, rs, pc
+
+
+def test_reward_system_pays_the_early_success_bonus_once_per_episode():
+    sim, rs, pc = _reward_diagram(_FirmSuccessTask, joint_fraction=0.97)
+    ctx = sim.get_mutable_context()
+    rctx = rs.GetMyMutableContextFromRoot(ctx)
+    rs.reset(rctx, pc)
+    sim.Initialize()
+    paid = []
+    for k in range(1, 4):
+        sim.AdvanceTo(0.04 * k)
+        terms = rs.GetOutputPort("reward_terms").Eval(rctx)
+        assert rs.GetOutputPort("stage").Eval(rctx)[0] == 3.0
+        paid.append(terms["early_success"])
+    progress = rs.GetOutputPort("reward_terms").Eval(rctx)["progress"]
+    assert paid[0] == pytest.approx((250 - 1) * 1.2 * progress) and paid[0] != 0.0
+    assert paid[1:] == [0.0, 0.0]
+    ctx.SetTime(0.0)  # a new episode (as the env's reset: time 0) pays again
+    rs.reset(rctx, pc)
+    sim.Initialize()
+    sim.AdvanceTo(0.04)
+    assert rs.GetOutputPort("reward_terms").Eval(rctx)["early_success"] != 0.0
 
 
 def test_reward_system_on_the_station_matches_independent_kinematics():

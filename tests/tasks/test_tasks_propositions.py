@@ -95,7 +95,25 @@ def test_contact_with_the_base_is_object_but_not_functional():
     scene.place(scene.fingers["ff"], base_top + [0.0, 0.0, 0.003])
     summary = scene.task.contact_summary(scene.context)
     assert summary.fingers_on_object == {"ff"} and not summary.fingers_on_functional
+    assert summary.fingers_on_rest == {"ff"} and not summary.palm_on_rest
     assert "hand_released" not in scene.task.true_propositions(scene.context)
+    # on the functional part only: not on the rest
+    scene.park_all()
+    _touch(scene, ["palm", "ff"])
+    summary = scene.task.contact_summary(scene.context)
+    assert summary.fingers_on_functional == {"ff"} and not summary.fingers_on_rest
+    assert summary.palm_on_functional and not summary.palm_on_rest
+
+
+def test_arm_links_on_the_object_are_counted():
+    scene = make_scene("box/seen/002")
+    top = scene.obj.base_body.EvalPoseInWorld(scene.context).translation()
+    scene.place(scene.arm[0], top + [0.0, 0.0, 0.003])
+    summary = scene.task.contact_summary(scene.context)
+    assert summary.arm_on_object and summary.num_arm_links_on_object == 1
+    scene.place(scene.arm[1], top + [0.05, 0.0, 0.003])
+    summary = scene.task.contact_summary(scene.context)
+    assert summary.num_arm_links_on_object == 2
 
 
 @pytest.mark.parametrize("hydro", [False, True])
