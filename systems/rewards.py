@@ -1,10 +1,11 @@
 """Dense task rewards (DexArt's three-stage rewards, per family) and the optional
 max-affordance-point reward, as a pure function and as a LeafSystem.
 
-Stages (DexArt): 1 = the palm is farther than ``stage_distance`` from the handle frame
-(0.1 m for the toilet and trashcan, 0.2 m for the others, as DexArt's toilet vs its
-laptop/faucet/bucket); 2 = near, without firm contact; 3 = firm contact. Firm contact
-per family:
+Stages (DexArt): 1 = the palm is farther than ``stage_distance`` (0.2 m) from the handle
+frame; 2 = near, without firm contact; 3 = firm contact. (DexArt's toilet file uses
+0.1 m; with our palm-centre reference and the Shadow Hand, a lid grasp that opens the
+toilet keeps the palm centre 0.12–0.14 m from the handle frame, so 0.1 m would never
+leave stage 1: see docs/tasks.md.) Firm contact per family:
 
 =========  ===========================  =============  ====================  ======
 family     firm contact                 penalty c      progress term uses    extra
@@ -81,8 +82,8 @@ class FamilyReward:
 FAMILY_REWARDS: dict[str, FamilyReward] = {
     "laptop": FamilyReward(2, True, 0.01, negative_progress=True),
     "box": FamilyReward(2, True, 0.01, negative_progress=True),
-    "toilet": FamilyReward(2, False, 0.005, negative_progress=True, stage_distance=0.1),
-    "trashcan": FamilyReward(2, False, 0.005, negative_progress=True, stage_distance=0.1),
+    "toilet": FamilyReward(2, False, 0.005, negative_progress=True),
+    "trashcan": FamilyReward(2, False, 0.005, negative_progress=True),
     "faucet": FamilyReward(2, True, 0.01, progress_is_angle=True),
     "dispenser": FamilyReward(2, True, 0.01, progress_is_angle=True),
     "bucket": FamilyReward(3, False, 0.1, bucket=True, arm_contact_count=False),

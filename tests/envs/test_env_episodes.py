@@ -161,3 +161,32 @@ def test_penetration_check_sees_a_hand_inside_a_toilet():
     env.current.plant.SetPositions(env.plant_context, env.current.station.robot.arm,
                                    ROBOT_HOME_ARM_Q)  # palm at 0.6 m: fingers in the tank
     assert env.robot_object_penetration()
+
+
+@pytest.mark.parametrize("family", ["toilet", "laptop", "faucet", "bucket", "trashcan", "box",
+                                    "dispenser"])
+def test_a_successful_oracle_episode_earns_the_near_stage_rewards(family):
+    # The scripted oracle solves every family; its grasp must take the dense reward past
+    # stage 1 (palm near the handle), or the contact/progress terms would be unreachable
+    # for the grasps that work in this simulation (docs/tasks.md, "Stage distance").
+    from dart_drake.oracle import Oracle
+    from dart_drake.oracle_episode import episode_pose
+
+    instance = f"{family}/seen/000"
+    env = DartEnv(family=family, instances=[instance])
+    env.reset(seed=0, options={"instance_id": instance,
+                               "object_pose": episode_pose(instance, 0)})
+    station = env.current.station
+    oracle = Oracle(station.plant, station.robot, station.obj)
+    oracle.reset(env.plant_context)
+    stages, contact = set(), 0.0
+    for _ in range(env.config.horizon):
+        _, _, terminated, truncated, info = env.step(oracle.act(env.plant_context))
+        stages.add(info["stage"])
+        contact += info["reward_terms"]["contact"]
+        if terminated or truncated:
+            break
+    assert info["task_success"], family
+    assert 2 in stages, (family, stages)
+    if family in ("bucket", "trashcan"):  # firm contact (stage 3) is reached there
+        assert 3 in stages and contact > 0.0, (family, stages)

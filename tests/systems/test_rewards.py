@@ -99,16 +99,15 @@ def test_arm_contact_counts_links_except_for_the_bucket():
         -0.1)
 
 
-def test_stage_distance_is_dexarts_per_family():
-    # DexArt's toilet reaching stage ends at 0.1 m, its laptop/faucet/bucket at 0.2 m
-    x = _x(palm_distance=0.15)
-    for family, expected in (("toilet", 1), ("trashcan", 1), ("laptop", 2), ("box", 2),
-                             ("faucet", 2), ("dispenser", 2), ("bucket", 2)):
-        assert stage(FAMILY_REWARDS[family], x) == expected, family
+def test_stage_distance_is_0_2_m_for_every_family():
+    # DexArt's laptop/faucet/bucket value; its toilet's 0.1 m is not used (docs/tasks.md)
+    for family, spec in FAMILY_REWARDS.items():
+        assert stage(spec, _x(palm_distance=0.19)) == 2, family
+        assert stage(spec, _x(palm_distance=0.21)) == 1, family
 
 
 def test_stage2_contact_and_negative_progress_toilet():
-    x = _x(palm_distance=0.08, fingers_on_functional=1, progress_raw=-0.2, arm_on_object=True,
+    x = _x(palm_distance=0.1, fingers_on_functional=1, progress_raw=-0.2, arm_on_object=True,
            arm_links_on_object=1)
     t = _nonzero(dense_reward_terms(FAMILY_REWARDS["toilet"], x))
     assert t == pytest.approx({"arm_contact": -0.1, "negative_progress": -0.1})
