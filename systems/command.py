@@ -8,8 +8,8 @@ An action ``a`` in [-1, 1]^26 is
   joint's range (−1 = lower limit, +1 = upper limit).
 
 The palm twist V becomes arm joint velocities by damped least squares (DexArt's
-damping λ = 0.05), solved as a small QP (casadi's active-set ``qrqp``) that is also the safety
-filter::
+damping λ = 0.05), solved as a small casadi QP (``daqp``, every answer checked against
+the bounds; see :class:`DlsSafetyQp`) that is also the safety filter::
 
     min_v ‖J v − V‖² + λ² ‖v‖²
     s.t.  |v| ≤ v_max (UR10e datasheet speeds)
@@ -85,27 +85,57 @@ class SafetyConfig:
         return lo, np.asarray(self.workspace_hi, float)
 
 
+#: A QP answer may break a bound by at most this much (rad/s for joint speeds, m over
+#: the look-ahead for the palm box) before it is rejected as infeasible.
+FEASIBILITY_TOL = 1e-7
+
+
+def qp_violation(v: np.ndarray, v_lo: np.ndarray, v_hi: np.ndarray, Jp_dt: np.ndarray,
+                 a_lo: np.ndarray, a_hi: np.ndarray) -> float:
+    """How far ``v`` lies outside the QP's bounds (0 when feasible; inf when not finite)."""
+    if not np.all(np.isfinite(v)):
+        return float("inf")
+    Av = Jp_dt @ v
+    return float(max(0.0, np.max(v_lo - v), np.max(v - v_hi), np.max(a_lo - Av),
+                     np.max(Av - a_hi)))
+
+
 class DlsSafetyQp:
-    """The damped-least-squares QP with the safety constraints (6 joint velocities)."""
+    """The damped-least-squares QP with the safety constraints (6 joint velocities).
+
+    casadi's ``daqp`` (a dual active-set solver) solves it, and every answer is checked
+    against the bounds. A failed or infeasible answer is solved again with casadi's
+    ``qrqp``, and checked again. If that fails too, v = 0, which is always feasible
+    (every bound admits 0 by construction), and ``ok`` is False. (``qrqp`` was the
+    first choice until it was found to report success at infeasible points, casadi
+    #3141: one reproduced case predicted the palm 1.8 cm below the table floor.)
+    """
 
     def __init__(self, damping: float = DLS_DAMPING) -> None:
         self.damping = damping
         H = ca.DM.ones(6, 6).sparsity()
         A = ca.DM.ones(3, 6).sparsity()
-        self._solver = ca.conic("dls", "qrqp", {"h": H, "a": A},
-                                {"print_iter": False, "print_header": False,
-                                 "print_info": False, "error_on_fail": False})
+        self._solver = ca.conic("dls", "daqp", {"h": H, "a": A}, {"error_on_fail": False})
+        self._fallback = ca.conic("dls_fallback", "qrqp", {"h": H, "a": A},
+                                  {"print_iter": False, "print_header": False,
+                                   "print_info": False, "error_on_fail": False})
+        #: answers of the primary solver that were rejected (failed or infeasible).
+        self.rejected = 0
 
     def solve(self, J: np.ndarray, V: np.ndarray, v_lo: np.ndarray, v_hi: np.ndarray,
               Jp_dt: np.ndarray, a_lo: np.ndarray, a_hi: np.ndarray) -> tuple[np.ndarray, bool]:
-        """Returns (v, ok). ``ok`` is False when the solver failed (then v = 0)."""
+        """Returns (v, ok). ``ok`` is False when no solver found a feasible v (then v = 0)."""
         H = 2.0 * (J.T @ J + self.damping**2 * np.eye(6))
         g = -2.0 * J.T @ V
-        sol = self._solver(h=H, g=g, a=Jp_dt, lbx=v_lo, ubx=v_hi, lba=a_lo, uba=a_hi)
-        v = np.asarray(sol["x"]).ravel()
-        if not self._solver.stats()["success"] or not np.all(np.isfinite(v)):
-            return np.zeros(6), False
-        return v, True
+        bounds = (v_lo, v_hi, Jp_dt, a_lo, a_hi)
+        for k, solver in enumerate((self._solver, self._fallback)):
+            sol = solver(h=H, g=g, a=Jp_dt, lbx=v_lo, ubx=v_hi, lba=a_lo, uba=a_hi)
+            v = np.asarray(sol["x"]).ravel()
+            if solver.stats()["success"] and qp_violation(v, *bounds) <= FEASIBILITY_TOL:
+                return v, True
+            if k == 0:
+                self.rejected += 1
+        return np.zeros(6), False
 
     def unconstrained(self, J: np.ndarray, V: np.ndarray) -> np.ndarray:
         return np.linalg.solve(J.T @ J + self.damping**2 * np.eye(6), J.T @ V)

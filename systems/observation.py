@@ -17,7 +17,9 @@ slice      size   content
 =========  =====  ==================================================================
 
 (DexArt's robot state: joint positions, palm linear/angular velocity, palm position,
-t/H; the orientation is added because the palm is not free here.)
+t/H, all of its hand's base-link origin in the world frame. We add the palm orientation,
+which DexArt's state does not give the policy directly, and use the palm centre in the
+base frame, the point the action's twist commands.)
 """
 
 from __future__ import annotations

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -9,9 +10,13 @@ from pydrake.systems.primitives import ConstantVectorSource
 from dart_drake.models.robot import PALM_CENTER_P
 from dart_drake.systems.command import (
     DLS_DAMPING,
+    FEASIBILITY_TOL,
+    MAX_ANGULAR,
     MAX_LINEAR,
     CommandSystem,
+    DlsSafetyQp,
     SafetyConfig,
+    qp_violation,
 )
 from dart_drake.systems.scenario import Scenario
 from dart_drake.systems.station import build_station
@@ -156,3 +161,64 @@ def test_safety_config_validation():
         SafetyConfig(workspace_lo=[1.0, 0.0, 0.0], workspace_hi=[0.5, 1.0, 1.0])
     with pytest.raises(ValueError, match="table_clearance"):
         SafetyConfig(table_clearance=-0.1)
+
+
+def _random_qp(rng):
+    J = rng.normal(size=(6, 6))
+    return dict(J=J, V=rng.normal(size=6), v_lo=-rng.uniform(0, 1, 6), v_hi=rng.uniform(0, 1, 6),
+                Jp_dt=J[3:] * 0.12, a_lo=-rng.uniform(0, 0.05, 3), a_hi=rng.uniform(0, 0.05, 3))
+
+
+def test_qp_answers_satisfy_every_bound():
+    # casadi's qrqp alone returned infeasible "successes" on about a third of these
+    # random QPs; the filter must never hand back a velocity outside its bounds.
+    qp, rng = DlsSafetyQp(), np.random.default_rng(1)
+    for _ in range(300):
+        p = _random_qp(rng)
+        v, ok = qp.solve(**p)
+        assert ok
+        assert qp_violation(v, p["v_lo"], p["v_hi"], p["Jp_dt"], p["a_lo"],
+                            p["a_hi"]) <= FEASIBILITY_TOL
+
+
+def test_qp_rejects_an_infeasible_answer_and_falls_back():
+    class _Liar:
+        """A solver that reports success at an infeasible point (as qrqp did)."""
+
+        def __call__(self, **kw):
+            return {"x": np.full(6, 10.0)}
+
+        def stats(self):
+            return {"success": True}
+
+    qp = DlsSafetyQp()
+    qp._solver = _Liar()
+    p = _random_qp(np.random.default_rng(2))
+    v, ok = qp.solve(**p)
+    assert ok and qp.rejected == 1
+    assert qp_violation(v, p["v_lo"], p["v_hi"], p["Jp_dt"], p["a_lo"],
+                        p["a_hi"]) <= FEASIBILITY_TOL
+    qp._fallback = _Liar()  # both fail: v = 0, which every bound admits
+    v, ok = qp.solve(**p)
+    assert not ok and np.array_equal(v, np.zeros(6))
+
+
+def test_table_floor_holds_where_qrqp_broke_it(station):
+    # The case found in review: qrqp reported success with the palm predicted 1.8 cm
+    # below the 3 cm floor after the look-ahead.
+    cmd = CommandSystem(station.plant, station.robot)
+    q = np.array([2.8785329305317426, -1.6563916889138421, 2.4087873938623545,
+                  -2.7675874123402324, -1.2533208530702324, 3.743823975179383])
+    a = np.array([1.0, 1.0, -1.0, -1.0, -1.0, 1.0])
+    V = np.concatenate([a[:3] * MAX_LINEAR, a[3:] * MAX_ANGULAR])
+    v, intervened = cmd.filter_twist(q, V)
+    plant, ctx = station.plant, station.plant.CreateDefaultContext()
+    plant.SetPositions(ctx, station.robot.arm, q)
+    J = plant.CalcJacobianTranslationalVelocity(
+        ctx, JacobianWrtVariable.kV, station.robot.palm_body.body_frame(), PALM_CENTER_P,
+        plant.world_frame(), plant.world_frame())[:, cmd._arm_v_idx]
+    p = plant.CalcPointsPositions(ctx, station.robot.palm_body.body_frame(),
+                                  PALM_CENTER_P.reshape(3, 1), plant.world_frame()).ravel()
+    T = 0.04 * SafetyConfig().barrier_steps
+    assert intervened and p[2] > 0.03
+    assert (p + J @ v * T)[2] >= 0.03 - 1e-6
