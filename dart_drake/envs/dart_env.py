@@ -268,7 +268,9 @@ class DartEnv(gym.Env):
         formula = ed.output("ltl_formula")
         task_success = bool(ed.task.is_success(plant_ctx))
         satisfied, violated = formula == TRUE, formula == FALSE
-        success = satisfied if self.config.success_mode == "ltl" else task_success
+        # A violated instruction is never a success, even if the object got there.
+        success = satisfied if self.config.success_mode == "ltl" else (
+            task_success and not violated)
         return {**self._episode_info(), "_reward": reward, "reward_terms": terms,
                 "stage": int(ed.output("stage")[0]), "progress": float(ed.task.progress(
                     plant_ctx)), "task_success": task_success, "is_success": bool(success),

@@ -190,3 +190,37 @@ def test_a_successful_oracle_episode_earns_the_near_stage_rewards(family):
     assert 2 in stages, (family, stages)
     if family in ("bucket", "trashcan"):  # firm contact (stage 3) is reached there
         assert 3 in stages and contact > 0.0, (family, stages)
+
+
+def test_a_violated_instruction_is_not_a_success_even_when_the_task_is_done():
+    # Heterogeneous-style order: the screen must not be open before it is grasped.
+    env = DartEnv(family="laptop", instances=ONE,
+                  instructions=["!screen_opened U screen_grasped"])
+    assert env.config.success_mode == "task"
+    env.reset(seed=0)
+    task = env.current.task
+    task.joint.set_angle(env.plant_context, task.q_goal)  # opened, never grasped
+    _, _, terminated, _, info = env.step(np.zeros(26))
+    assert info["task_success"] and info["ltl_violated"] and terminated
+    assert not info["is_success"]
+
+
+@pytest.mark.parametrize("rate, satisfied", [(4.0, True), (-4.0, False)])
+def test_progression_uses_the_label_of_the_state_after_the_action(rate, satisfied):
+    # The screen starts just short of "opened" (or just past it) and swings across the
+    # threshold during the first control step. prog(L(s_1), φ_0) sees the state after
+    # the step; the pre-action label L(s_0) would give the opposite answer.
+    env = DartEnv(family="laptop", instances=ONE, instructions=["F screen_opened"],
+                  success="ltl")
+    env.reset(seed=0)
+    task, ctx = env.current.task, env.plant_context
+    span = task.q_goal - task.q_start
+    start = task.q_start + (0.90 if rate > 0 else 1.0) * span
+    task.joint.set_angle(ctx, start)
+    task.joint.set_angular_rate(ctx, rate)
+    was_opened = "screen_opened" in task.true_propositions(ctx)
+    _, _, terminated, _, info = env.step(np.zeros(26))
+    now_opened = "screen_opened" in task.true_propositions(env.plant_context)
+    assert was_opened != now_opened  # the label changed during the step
+    assert now_opened == satisfied
+    assert info["ltl_satisfied"] == satisfied and terminated == satisfied
