@@ -22,4 +22,3 @@ class BoxTask(ArticulatedTask):
     """
 
     family = "box"
-    approach_distance = 0.1

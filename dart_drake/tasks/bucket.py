@@ -27,7 +27,6 @@ class BucketTask(ArticulatedTask):
     """
 
     family = "bucket"
-    approach_distance = 0.1
     success_progress = 0.7
     success_lift: ClassVar[float] = 0.25
 

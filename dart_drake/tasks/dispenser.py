@@ -24,4 +24,3 @@ class DispenserTask(TurnTask):
     """
 
     family = "dispenser"
-    approach_distance = 0.1

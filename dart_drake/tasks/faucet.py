@@ -23,4 +23,3 @@ class FaucetTask(TurnTask):
     """
 
     family = "faucet"
-    approach_distance = 0.2

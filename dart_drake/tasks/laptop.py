@@ -25,4 +25,3 @@ class LaptopTask(ArticulatedTask):
     """
 
     family = "laptop"
-    approach_distance = 0.2

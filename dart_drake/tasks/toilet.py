@@ -26,4 +26,3 @@ class ToiletTask(ArticulatedTask):
     """
 
     family = "toilet"
-    approach_distance = 0.1

@@ -22,4 +22,3 @@ class TrashcanTask(ArticulatedTask):
     """
 
     family = "trashcan"
-    approach_distance = 0.1

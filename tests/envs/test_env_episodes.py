@@ -179,15 +179,18 @@ def test_a_successful_oracle_episode_earns_the_near_stage_rewards(family):
     station = env.current.station
     oracle = Oracle(station.plant, station.robot, station.obj)
     oracle.reset(env.plant_context)
-    stages, contact = set(), 0.0
+    task = env.current.task
+    stages, contact, labels = set(), 0.0, set()
     for _ in range(env.config.horizon):
         _, _, terminated, truncated, info = env.step(oracle.act(env.plant_context))
         stages.add(info["stage"])
         contact += info["reward_terms"]["contact"]
+        labels |= task.true_propositions(env.plant_context)
         if terminated or truncated:
             break
     assert info["task_success"], family
     assert 2 in stages, (family, stages)
+    assert task.approached_name in labels, (family, labels)  # LTL's "approached" too
     if family in ("bucket", "trashcan"):  # firm contact (stage 3) is reached there
         assert 3 in stages and contact > 0.0, (family, stages)
 

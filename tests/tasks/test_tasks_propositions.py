@@ -81,11 +81,12 @@ def test_grasp_approach_release(category):
         assert success in task.true_propositions(scene.context)
 
 
-def test_approach_distance_is_family_specific():
-    assert make_scene("laptop/seen/001").task.approach_distance == 0.2
-    assert make_scene("faucet/seen/001").task.approach_distance == 0.2
-    for c in ("toilet", "bucket", "trashcan", "box", "dispenser"):
-        assert make_scene(f"{c}/seen/001").task.approach_distance == 0.1
+def test_approach_distance_is_the_reward_stage_distance():
+    from dart_drake.systems.rewards import FAMILY_REWARDS
+
+    for c in CATEGORIES:
+        assert make_scene(f"{c}/seen/001").task.approach_distance == 0.2
+        assert FAMILY_REWARDS[c].stage_distance == 0.2
 
 
 def test_contact_with_the_base_is_object_but_not_functional():
