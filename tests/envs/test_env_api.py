@@ -58,7 +58,7 @@ def test_observation_content(env):
     cloud = obs["point_cloud"]
     assert np.all(np.isin(cloud[:512, 3], [0, 1, 2, 3]))
     assert np.all(cloud[512:, 3] == 2)  # imagined finger points are hand points
-    # the tokens are the instruction's prefix tokens (the start state labels nothing new)
+    # reset does not progress the formula: the tokens are the instruction's own prefix tokens
     words = ltl_vocabulary().decode(obs["ltl_tokens"])
     assert words == list(tokens(parse(info["instruction"])))
     # proprioception: palm centre position against the plant's kinematics

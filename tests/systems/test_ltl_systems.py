@@ -197,9 +197,14 @@ def test_violation_penalised_once_and_absorbing() -> None:
 
 
 def test_rewards_match_tl_mdp_definition_on_random_words() -> None:
+    # The reference is Eq. 4 written out with `progress`: this checks the systems'
+    # event/reward wiring and timing, both signs included, not progression itself.
     rng = random.Random(3)
     props = ["toilet_approached", "lid_grasped", "lid_opened", "arm_contact", "hand_released"]
-    for formula in instruction_formulas("toilet", "complex")[:3]:
+    formulas = (instruction_formulas("toilet", "complex")[:3]
+                + instruction_formulas("toilet", "heterogeneous")[:3])
+    outcomes = set()
+    for formula in formulas:
         diagram, prog, _ = _toilet_diagram(formula, r_phi=2.0, r_env=0.0)
         labels = [{p for p in props if rng.random() < 0.35} for _ in range(12)]
         _, rows = _run(diagram, prog, labels)
@@ -210,8 +215,11 @@ def test_rewards_match_tl_mdp_definition_on_random_words() -> None:
             terminal_before = phi in (TRUE, FALSE)
             expected.append(0.0 if terminal_before else 2.0 * (nxt == TRUE) - 2.0 * (nxt == FALSE))
             phi = nxt
-        assert [r[2] for r in rows] == expected
-        assert sum(abs(x) for x in expected) <= 2.0
+        got = [r[2] for r in rows]
+        assert got == expected
+        assert sum(1 for x in got if x != 0.0) <= 1  # the system pays at most once
+        outcomes |= {x for x in got if x != 0.0}
+    assert outcomes == {2.0, -2.0}  # both the satisfaction and the violation path ran
 
 
 def test_set_instruction_resets_context() -> None:
@@ -284,7 +292,7 @@ def test_falling_ball_pipeline_with_real_contacts() -> None:
     assert "ball_touching" in labels[-1] and "ball_high" not in labels[-1]
     assert prog.get_formula(ctx) == TRUE
     assert rewards.count(1.0) == 1 and rewards.count(0.0) == 29
-    # The label the pipeline saw matches the plant's own context at the last step.
+    # The ball has indeed come down in the plant (the last label says it touches).
     z = plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(ctx), ball).translation()[2]
     assert z < 0.06
 
