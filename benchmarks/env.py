@@ -34,7 +34,7 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from dart_drake.bench import emit, machine_info
+from dart_drake.bench import emit, machine_info, station_frame_ms
 from dart_drake.envs import DartEnv, env_id
 from dart_drake.envs.gallery import approach_action
 from dart_drake.envs.station import build_env_station, object_pose, set_object_pose
@@ -189,18 +189,8 @@ def render_what_if(frames: int = 30) -> dict:
                             and inspector.GetPerceptionProperties(g) is not None):
                         st.scene_graph.RemoveRole(plant.get_source_id(), g, Role.kPerception)
         ctx = st.diagram.CreateDefaultContext()
-        pc = plant.GetMyMutableContextFromRoot(ctx)
-        set_object_pose(st, pc, NOMINAL_POSE[family])
-        sensor_ctx = st.sensor.GetMyContextFromRoot(ctx)
-        q0, out = plant.GetPositions(pc).copy(), []
-        for k in range(frames + 5):
-            plant.SetPositions(pc, q0 + 1e-6 * k)  # invalidate the cached images
-            t = time.perf_counter()
-            st.sensor.depth_image_32F_output_port().Eval(sensor_ctx)
-            st.sensor.label_image_output_port().Eval(sensor_ctx)
-            if k >= 5:
-                out.append(time.perf_counter() - t)
-        return round(1e3 * statistics.median(out), 3)
+        set_object_pose(st, plant.GetMyMutableContextFromRoot(ctx), NOMINAL_POSE[family])
+        return round(station_frame_ms(st, ctx, frames), 3)
 
     result = {f"{f}_render_median_ms": render_ms(f, False) for f in CATEGORIES}
     result["bucket_without_handle_capsules_render_median_ms"] = render_ms("bucket", True)

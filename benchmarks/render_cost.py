@@ -46,7 +46,7 @@ from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
-from dart_drake.bench import emit, machine_info
+from dart_drake.bench import emit, machine_info, station_frame_ms
 from dart_drake.models.objects.registry import CATEGORIES
 
 SIZE, FOVY_DEG = 64, 69.4
@@ -150,18 +150,8 @@ def station_sweep(families: list[str], frames: int) -> dict:
                 st.scene_graph.RemoveRole(plant.get_source_id(), g, Role.kPerception)
                 removed += 1
         context = st.diagram.CreateDefaultContext()
-        plant_context = plant.GetMyMutableContextFromRoot(context)
-        set_object_pose(st, plant_context, NOMINAL_POSE[family])
-        sensor_context = st.sensor.GetMyContextFromRoot(context)
-        q0, samples = plant.GetPositions(plant_context).copy(), []
-        for k in range(frames + 5):
-            plant.SetPositions(plant_context, q0 + 1e-6 * k)  # invalidate the images
-            t = time.perf_counter()
-            st.sensor.depth_image_32F_output_port().Eval(sensor_context)
-            st.sensor.label_image_output_port().Eval(sensor_context)
-            if k >= 5:
-                samples.append(time.perf_counter() - t)
-        return {"median_ms": round(1e3 * statistics.median(samples), 4),
+        set_object_pose(st, plant.GetMyMutableContextFromRoot(context), NOMINAL_POSE[family])
+        return {"median_ms": round(station_frame_ms(st, context, frames), 4),
                 "geometries_removed": removed}
 
     return {f: {("all" if d is None else f"without_{d}"): one(f, d)

@@ -40,3 +40,25 @@ def emit(report: dict, out: str | None, indent: int = 2) -> None:
     if out:
         with open(out, "w") as f:
             f.write(text + "\n")
+
+
+def station_frame_ms(station, context, frames: int, warmup: int = 5) -> float:
+    """Median ms of one depth + label frame of ``station``'s camera, ``context`` being the
+    station diagram's root context. The plant positions move by 1e-6 per frame so that
+    the images are recomputed, and are restored afterwards."""
+    import statistics
+    import time
+
+    plant, sensor = station.plant, station.sensor
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    sensor_context = sensor.GetMyContextFromRoot(context)
+    q0, samples = plant.GetPositions(plant_context).copy(), []
+    for k in range(frames + warmup):
+        plant.SetPositions(plant_context, q0 + 1e-6 * k)  # invalidates the cached images
+        t = time.perf_counter()
+        sensor.depth_image_32F_output_port().Eval(sensor_context)
+        sensor.label_image_output_port().Eval(sensor_context)
+        if k >= warmup:
+            samples.append(time.perf_counter() - t)
+    plant.SetPositions(plant_context, q0)
+    return 1e3 * statistics.median(samples)

@@ -223,11 +223,11 @@ def _reward_diagram(task_wrapper=None, config=None, joint_fraction=0.0):
     diagram.GetInputPort("hand").FixValue(ctx, np.concatenate([hq, np.zeros(20)]))
     diagram.GetInputPort("actions").FixValue(ctx, np.zeros(26))
     diagram.GetInputPort("mpo").FixValue(ctx, np.zeros(4))
-    return sim, rs, pc
+    return sim, rs, pc, station
 
 
 def test_reward_system_pays_the_early_success_bonus_once_per_episode():
-    sim, rs, pc = _reward_diagram(_FirmSuccessTask, joint_fraction=0.97)
+    sim, rs, pc, _ = _reward_diagram(_FirmSuccessTask, joint_fraction=0.97)
     ctx = sim.get_mutable_context()
     rctx = rs.GetMyMutableContextFromRoot(ctx)
     rs.reset(rctx, pc)
@@ -249,29 +249,9 @@ def test_reward_system_pays_the_early_success_bonus_once_per_episode():
 
 
 def test_reward_system_on_the_station_matches_independent_kinematics():
-    station = build_env_station(Scenario(object_instance="laptop/seen/000"))
+    sim, rs, pc, station = _reward_diagram(config=RewardConfig(mpr_weight=1.0))
+    diagram, ctx = sim.get_system(), sim.get_mutable_context()
     plant, robot = station.plant, station.robot
-    task = make_task(plant, station.obj, robot.palm_body, robot.hand.finger_bodies,
-                     robot.arm_bodies, PALM_CENTER_P)
-    builder = DiagramBuilder()
-    st = builder.AddSystem(station.diagram)
-    rs = builder.AddSystem(TaskRewardSystem(task, robot, horizon=250,
-                                            config=RewardConfig(mpr_weight=1.0)))
-    builder.Connect(st.GetOutputPort("plant_state"), rs.GetInputPort("plant_state"))
-    builder.Connect(st.GetOutputPort("contact_results"), rs.GetInputPort("contact_results"))
-    builder.ExportInput(rs.GetInputPort("actions"), "actions")
-    builder.ExportInput(rs.GetInputPort("mpo"), "mpo")
-    builder.ExportInput(st.GetInputPort("arm.desired_state"), "arm")
-    builder.ExportInput(st.GetInputPort("hand.desired_state"), "hand")
-    diagram = builder.Build()
-    sim = Simulator(diagram)
-    ctx = sim.get_mutable_context()
-    pc = plant.GetMyMutableContextFromRoot(ctx)
-    set_object_pose(station, pc, NOMINAL_POSE["laptop"])
-    # hold the arm and hand where they are
-    diagram.GetInputPort("arm").FixValue(ctx, plant.GetPositionsAndVelocities(pc, robot.arm))
-    hq = np.array([j.get_angle(pc) for j in robot.hand.actuated_joints])
-    diagram.GetInputPort("hand").FixValue(ctx, np.concatenate([hq, np.zeros(20)]))
     action = np.zeros(26)
     action[2] = 0.5  # commands 0.25 m/s up, which the held arm does not follow
     diagram.GetInputPort("actions").FixValue(ctx, action)
