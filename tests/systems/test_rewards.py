@@ -193,7 +193,7 @@ class _FirmSuccessTask:
         return self._task.palm_position(plant_context)
 
 
-def _reward_diagram(task_wrapper=None, config=None, joint_fraction=0.0):
+def _reward_diagram(task_wrapper=None, config=None, joint_fraction=0.0, X_WBase=None):
     """The laptop station + TaskRewardSystem with the arm and hand held where they are,
     the screen ``joint_fraction`` of the way from closed to open."""
     station = build_env_station(Scenario(object_instance="laptop/seen/000"))
@@ -204,7 +204,8 @@ def _reward_diagram(task_wrapper=None, config=None, joint_fraction=0.0):
         task = task_wrapper(task)
     builder = DiagramBuilder()
     st = builder.AddSystem(station.diagram)
-    rs = builder.AddSystem(TaskRewardSystem(task, robot, horizon=250, config=config))
+    rs = builder.AddSystem(TaskRewardSystem(task, robot, horizon=250, config=config,
+                                            X_WBase=X_WBase))
     builder.Connect(st.GetOutputPort("plant_state"), rs.GetInputPort("plant_state"))
     builder.Connect(st.GetOutputPort("contact_results"), rs.GetInputPort("contact_results"))
     builder.ExportInput(rs.GetInputPort("actions"), "actions")
@@ -275,3 +276,22 @@ def test_reward_system_on_the_station_matches_independent_kinematics():
     assert terms["mpr"] == pytest.approx(min(1.0 / np.linalg.norm(p1 - mpo), 10.0), rel=1e-9)
     assert rs.GetOutputPort("r_env").Eval(rctx)[0] == pytest.approx(sum(terms.values()))
     assert rs.GetOutputPort("stage").Eval(rctx)[0] == 1.0
+
+
+def test_mpr_reads_the_mpo_in_the_robot_base_frame():
+    # The same world point given in a base frame shifted by +1 m in x and turned by 90°
+    # about z must give the same r_MPR as in an identity base frame.
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    point_W = np.array([0.8, 0.05, 0.3])
+    X_WB = RigidTransform(RotationMatrix.MakeZRotation(np.pi / 2), [1.0, 0.0, 0.0])
+    values = []
+    for X, mpo in ((None, point_W), (X_WB, X_WB.inverse().multiply(point_W))):
+        sim, rs, pc, _ = _reward_diagram(config=RewardConfig(mpr_weight=1.0), X_WBase=X)
+        ctx = sim.get_mutable_context()
+        sim.get_system().GetInputPort("mpo").FixValue(ctx, np.concatenate([mpo, [1.0]]))
+        rs.reset(rs.GetMyMutableContextFromRoot(ctx), pc)
+        sim.Initialize()
+        sim.AdvanceTo(0.04)
+        values.append(rs.GetOutputPort("reward_terms").Eval(rs.GetMyContextFromRoot(ctx))["mpr"])
+    assert values[0] > 0.0 and values[1] == pytest.approx(values[0], rel=1e-12)
