@@ -1,11 +1,13 @@
 """Shared plumbing of the ``benchmarks/`` scripts: the machine description every
-report carries, and printing/writing the JSON report."""
+report carries, printing/writing the JSON report, and a camera frame timer."""
 
 from __future__ import annotations
 
 import json
 import os
 import platform
+import statistics
+import time
 from importlib.metadata import PackageNotFoundError, version
 
 
@@ -46,9 +48,6 @@ def station_frame_ms(station, context, frames: int, warmup: int = 5) -> float:
     """Median ms of one depth + label frame of ``station``'s camera, ``context`` being the
     station diagram's root context. The plant positions move by 1e-6 per frame so that
     the images are recomputed, and are restored afterwards."""
-    import statistics
-    import time
-
     plant, sensor = station.plant, station.sensor
     plant_context = plant.GetMyMutableContextFromRoot(context)
     sensor_context = sensor.GetMyContextFromRoot(context)

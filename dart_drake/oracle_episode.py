@@ -178,12 +178,14 @@ def run_episode(instance_id: str, seed: int, horizon: int = HORIZON,
 
 
 def run_env_episode(env, instance_id: str, seed: int,
-                    on_step: Callable[[object, object], None] | None = None) -> EpisodeResult:
+                    on_step: Callable[[object, object, dict], None] | None = None
+                    ) -> EpisodeResult:
     """One oracle episode through the Gymnasium env (``dart_drake.envs.DartEnv`` of the
     instance's family): ``env.reset(seed=seed)`` with the instance and the same seeded
     pose as :func:`run_episode`, then ``env.step(oracle.act(...))`` until the env ends
     the episode (success or LTL termination, a solver failure, or the horizon).
 
+    ``on_step(env, oracle, info)`` is called after every step with the step's ``info``.
     ``extra`` holds the episode's env return and the env's own success flag."""
     from dart_drake.oracle import Oracle
 
@@ -205,7 +207,7 @@ def run_env_episode(env, instance_id: str, seed: int,
         _, reward, terminated, truncated, info = env.step(action)
         steps, ret = k + 1, ret + reward
         if on_step is not None:
-            on_step(env, oracle)
+            on_step(env, oracle, info)
         if "failure" in info:
             break
         best = max(best, float(info["progress"]))

@@ -6,6 +6,8 @@ reward pays for a grasp that works in this simulation: control steps per stage, 
 palm-centre distance to the handle frame while the part moves, and the sum of the
 ``progress`` and ``contact`` terms. The reward stages are 1 = palm farther than the
 stage distance, 2 = near without firm contact, and 3 = firm contact (systems/rewards.py).
+It also records how the hand holds the part: the most finger groups on it at once and
+the steps with the palm on it (what the ``*_grasped`` proposition needs).
 Each family runs ``<family>/seen/000`` with seeds 0 and 1 in the env.
 
     python results/oracle_reward_stages.py [--families toilet laptop] [--seeds 0 1]
@@ -22,37 +24,37 @@ from pathlib import Path
 import numpy as np
 
 from dart_drake.models.objects.registry import CATEGORIES
-from dart_drake.oracle_episode import episode_pose
+from dart_drake.oracle_episode import run_env_episode
 
 HERE = Path(__file__).resolve().parent
 
 
 def stage_profile(env, instance_id: str, seed: int) -> dict:
-    """One oracle episode through ``env``: steps per reward stage and the palm distance."""
-    from dart_drake.oracle import Oracle
-
-    env.reset(seed=seed, options={"instance_id": instance_id,
-                                  "object_pose": episode_pose(instance_id, seed)})
-    station = env.current.station
-    oracle = Oracle(station.plant, station.robot, station.obj)
-    oracle.reset(env.plant_context)
-    task = env.current.task
+    """One oracle episode through ``env``: steps per reward stage, the palm distance, and
+    how the hand holds the functional part (finger groups, palm)."""
     stages: collections.Counter = collections.Counter()
-    sums = collections.Counter()
+    sums: collections.Counter = collections.Counter()
     moving_distance, all_distance = [], []
-    info: dict = {}
-    for _ in range(env.config.horizon):
-        before = task.progress(env.plant_context)
-        _, _, terminated, truncated, info = env.step(oracle.act(env.plant_context))
+    hold = {"max_finger_groups_on_part": 0, "steps_with_palm_on_part": 0}
+    last_progress = [None]
+
+    def on_step(env, oracle, info: dict) -> None:
+        task, ctx = env.current.task, env.plant_context
         stages[int(info["stage"])] += 1
         for term in ("contact", "progress", "early_success"):
             sums[term] += info["reward_terms"][term]
-        all_distance.append(task.palm_distance(env.plant_context))
-        if info["progress"] > before + 1e-3:  # the part is moving towards the goal
-            moving_distance.append(task.palm_distance(env.plant_context))
-        if terminated or truncated:
-            break
-    return {"instance_id": instance_id, "seed": seed, "success": bool(info["task_success"]),
+        distance = task.palm_distance(ctx)
+        all_distance.append(distance)
+        if last_progress[0] is not None and info["progress"] > last_progress[0] + 1e-3:
+            moving_distance.append(distance)  # the part is moving towards the goal
+        last_progress[0] = info["progress"]
+        summary = task.contact_summary(ctx)
+        hold["max_finger_groups_on_part"] = max(hold["max_finger_groups_on_part"],
+                                                summary.num_fingers_on_functional)
+        hold["steps_with_palm_on_part"] += int(summary.palm_on_functional)
+
+    result = run_env_episode(env, instance_id, seed, on_step=on_step)
+    return {"instance_id": instance_id, "seed": seed, "success": result.success,
             "steps": sum(stages.values()),
             "steps_per_stage": {str(k): stages.get(k, 0) for k in (1, 2, 3)},
             "palm_distance_min_over_episode_m": round(float(np.min(all_distance)), 3),
@@ -60,6 +62,7 @@ def stage_profile(env, instance_id: str, seed: int) -> dict:
                 {"min": round(float(np.min(moving_distance)), 3),
                  "median": round(float(np.median(moving_distance)), 3)}
                 if moving_distance else None),
+            **hold,
             "term_sums": {k: round(float(v), 3) for k, v in sums.items()}}
 
 

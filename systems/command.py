@@ -119,8 +119,6 @@ class DlsSafetyQp:
         self._fallback = ca.conic("dls_fallback", "qrqp", {"h": H, "a": A},
                                   {"print_iter": False, "print_header": False,
                                    "print_info": False, "error_on_fail": False})
-        #: answers of the primary solver that were rejected (failed or infeasible).
-        self.rejected = 0
 
     def solve(self, J: np.ndarray, V: np.ndarray, v_lo: np.ndarray, v_hi: np.ndarray,
               Jp_dt: np.ndarray, a_lo: np.ndarray, a_hi: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -128,13 +126,11 @@ class DlsSafetyQp:
         H = 2.0 * (J.T @ J + self.damping**2 * np.eye(6))
         g = -2.0 * J.T @ V
         bounds = (v_lo, v_hi, Jp_dt, a_lo, a_hi)
-        for k, solver in enumerate((self._solver, self._fallback)):
+        for solver in (self._solver, self._fallback):
             sol = solver(h=H, g=g, a=Jp_dt, lbx=v_lo, ubx=v_hi, lba=a_lo, uba=a_hi)
             v = np.asarray(sol["x"]).ravel()
             if solver.stats()["success"] and qp_violation(v, *bounds) <= FEASIBILITY_TOL:
                 return v, True
-            if k == 0:
-                self.rejected += 1
         return np.zeros(6), False
 
     def unconstrained(self, J: np.ndarray, V: np.ndarray) -> np.ndarray:

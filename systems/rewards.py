@@ -128,7 +128,6 @@ class RewardInputs:
     success: bool
     fingers_on_functional: int
     palm_on_functional: bool
-    arm_on_object: bool
     hand_parts_on_rest: int  # finger groups + palm touching a non-functional object body
     robot_qvel: np.ndarray
     cartesian_error: float
@@ -139,7 +138,7 @@ class RewardInputs:
     lift: float = 0.0
     object_speed: float = 0.0  # ‖v‖ + ‖ω‖ of the object base
     mpo_distance: float | None = None
-    arm_links_on_object: int = 0
+    arm_links_on_object: int = 0  # arm links touching the object
     early_success_paid: bool = False  # an earlier step of the episode collected it
 
 
@@ -166,7 +165,8 @@ def dense_reward_terms(spec: FamilyReward, x: RewardInputs,
     r = dict.fromkeys(TERM_NAMES, 0.0)
     s = stage(spec, x)
     contact = float(firm_contact(spec, x))
-    arm = float(x.arm_links_on_object if spec.arm_contact_count else x.arm_on_object)
+    arm = float(x.arm_links_on_object if spec.arm_contact_count
+                else min(x.arm_links_on_object, 1))
     if s == 1:
         r["reach"] = -0.1 * min(x.palm_distance, 0.5)
     else:
@@ -233,7 +233,7 @@ def measure(task, robot: Robot, plant_context: Context, contacts: ContactResults
         palm_distance=float(np.linalg.norm(palm - handle)), progress=progress,
         progress_raw=float(raw), success=bool(task.is_success(plant_context)),
         fingers_on_functional=summary.num_fingers_on_functional,
-        palm_on_functional=summary.palm_on_functional, arm_on_object=summary.arm_on_object,
+        palm_on_functional=summary.palm_on_functional,
         hand_parts_on_rest=on_rest, robot_qvel=qvel, cartesian_error=err, step=step,
         horizon=horizon, palm_normal_z=float(X_WP.rotation().multiply(PALM_NORMAL_P)[2]),
         palm_dz=float(palm[2] - prev_palm_W[2]),
@@ -314,14 +314,17 @@ class TaskRewardSystem(LeafSystem):
         return self._robot.palm_body.EvalPoseInWorld(plant_context).multiply(PALM_CENTER_P)
 
     def _update(self, context: Context, discrete_state) -> None:
-        # The context still holds the end of the previous step: its terms are the ones
-        # the env read (a cache hit), so a bonus paid there is remembered here. At t = 0
-        # there is no previous step (the reset state is not a step's outcome).
-        if (round(context.get_time() / self._period) >= 1
+        # The context still holds the end of the previous step, so a bonus paid there is
+        # remembered here. The terms are evaluated only when the task is solved (the
+        # bonus needs success; the new step's action has invalidated their cache). At
+        # t = 0 there is no previous step (the reset state is not a step's outcome).
+        scratch = self._scratch.Eval(context)
+        if (not self._spec.bucket and round(context.get_time() / self._period) >= 1
+                and self._task.is_success(scratch)
                 and self._terms.Eval(context)[0]["early_success"] != 0.0):
             discrete_state.get_mutable_vector(self._paid_state).SetAtIndex(0, 1.0)
         discrete_state.get_mutable_vector(self._palm_state).SetFromVector(
-            self.palm_position(self._scratch.Eval(context)))
+            self.palm_position(scratch))
 
     def reset(self, context: Context, plant_context: Context) -> None:
         """Start an episode at the state of ``plant_context`` (this system's context)."""

@@ -80,7 +80,7 @@ class ArticulatedTask:
     family: ClassVar[str] = ""
     #: palm-to-handle distance (m) below which the object counts as approached: 0.2 m
     #: for every family, the reward's stage distance. The Shadow Hand works a part with
-    #: its palm centre 0.11–0.15 m from the handle frame (results/oracle_reward_stages.json),
+    #: its palm centre 0.11–0.16 m from the handle frame (results/oracle_reward_stages.json),
     #: so the 0.1 m once used for five families was out of reach of every successful
     #: oracle episode of the toilet, trashcan and dispenser.
     approach_distance: ClassVar[float] = 0.2

@@ -169,30 +169,23 @@ def test_a_successful_oracle_episode_earns_the_near_stage_rewards(family):
     # The scripted oracle solves every family; its grasp must take the dense reward past
     # stage 1 (palm near the handle), or the contact/progress terms would be unreachable
     # for the grasps that work in this simulation (docs/tasks.md, "Stage distance").
-    from dart_drake.oracle import Oracle
-    from dart_drake.oracle_episode import episode_pose
+    from dart_drake.oracle_episode import run_env_episode
 
-    instance = f"{family}/seen/000"
-    env = DartEnv(family=family, instances=[instance])
-    env.reset(seed=0, options={"instance_id": instance,
-                               "object_pose": episode_pose(instance, 0)})
-    station = env.current.station
-    oracle = Oracle(station.plant, station.robot, station.obj)
-    oracle.reset(env.plant_context)
-    task = env.current.task
-    stages, contact, labels = set(), 0.0, set()
-    for _ in range(env.config.horizon):
-        _, _, terminated, truncated, info = env.step(oracle.act(env.plant_context))
+    env = DartEnv(family=family, instances=[f"{family}/seen/000"])
+    stages, labels, contact = set(), set(), [0.0]
+
+    def on_step(env, oracle, info):
         stages.add(info["stage"])
-        contact += info["reward_terms"]["contact"]
-        labels |= task.true_propositions(env.plant_context)
-        if terminated or truncated:
-            break
-    assert info["task_success"], family
+        contact[0] += info["reward_terms"]["contact"]
+        labels.update(env.current.task.true_propositions(env.plant_context))
+
+    result = run_env_episode(env, f"{family}/seen/000", 0, on_step=on_step)
+    task = env.current.task
+    assert result.success, family
     assert 2 in stages, (family, stages)
     assert task.approached_name in labels, (family, labels)  # LTL's "approached" too
     if family in ("bucket", "trashcan"):  # firm contact (stage 3) is reached there
-        assert 3 in stages and contact > 0.0, (family, stages)
+        assert 3 in stages and contact[0] > 0.0, (family, stages)
 
 
 def test_a_violated_instruction_is_not_a_success_even_when_the_task_is_done():

@@ -195,7 +195,7 @@ def test_qp_rejects_an_infeasible_answer_and_falls_back():
     qp._solver = _Liar()
     p = _random_qp(np.random.default_rng(2))
     v, ok = qp.solve(**p)
-    assert ok and qp.rejected == 1
+    assert ok and not np.allclose(v, 10.0)  # the fallback's answer, not the liar's
     assert qp_violation(v, p["v_lo"], p["v_hi"], p["Jp_dt"], p["a_lo"],
                         p["a_hi"]) <= FEASIBILITY_TOL
     qp._fallback = _Liar()  # both fail: v = 0, which every bound admits

@@ -26,7 +26,7 @@ from dart_drake.tasks.base import ContactSummary
 
 def _x(**kw) -> RewardInputs:
     base = dict(palm_distance=0.35, progress=0.0, progress_raw=0.0, success=False,
-                fingers_on_functional=0, palm_on_functional=False, arm_on_object=False,
+                fingers_on_functional=0, palm_on_functional=False,
                 hand_parts_on_rest=0, robot_qvel=np.zeros(30), cartesian_error=0.0,
                 step=10, horizon=250)
     base.update(kw)
@@ -77,7 +77,7 @@ def test_firm_contact_rules_per_family():
 
 def test_stage3_progress_early_success_and_arm_contact_laptop():
     x = _x(palm_distance=0.05, fingers_on_functional=3, palm_on_functional=True,
-           progress=0.97, progress_raw=0.97, success=True, arm_on_object=True,
+           progress=0.97, progress_raw=0.97, success=True,
            arm_links_on_object=1, step=100)
     t = _nonzero(dense_reward_terms(FAMILY_REWARDS["laptop"], x))
     assert t == pytest.approx({"contact": 0.2, "arm_contact": -0.1, "progress": 0.97,
@@ -90,11 +90,11 @@ def test_stage3_progress_early_success_and_arm_contact_laptop():
 
 def test_arm_contact_counts_links_except_for_the_bucket():
     # DexArt: −0.1 per arm link touching the object; its bucket: −0.1 if any does
-    x = _x(palm_distance=0.05, arm_on_object=True, arm_links_on_object=3)
+    x = _x(palm_distance=0.05, arm_links_on_object=3)
     for family in ("laptop", "faucet", "toilet", "box", "trashcan", "dispenser"):
         assert dense_reward_terms(FAMILY_REWARDS[family], x)["arm_contact"] == pytest.approx(
             -0.3), family
-    bucket = _x(palm_distance=0.05, arm_on_object=True, arm_links_on_object=3)
+    bucket = _x(palm_distance=0.05, arm_links_on_object=3)
     assert dense_reward_terms(FAMILY_REWARDS["bucket"], bucket)["arm_contact"] == pytest.approx(
         -0.1)
 
@@ -107,7 +107,7 @@ def test_stage_distance_is_0_2_m_for_every_family():
 
 
 def test_stage2_contact_and_negative_progress_toilet():
-    x = _x(palm_distance=0.1, fingers_on_functional=1, progress_raw=-0.2, arm_on_object=True,
+    x = _x(palm_distance=0.1, fingers_on_functional=1, progress_raw=-0.2,
            arm_links_on_object=1)
     t = _nonzero(dense_reward_terms(FAMILY_REWARDS["toilet"], x))
     assert t == pytest.approx({"arm_contact": -0.1, "negative_progress": -0.1})
