@@ -38,7 +38,7 @@ from dart_drake.bench import emit, machine_info, station_frame_ms
 from dart_drake.envs import DartEnv, env_id
 from dart_drake.envs.gallery import approach_action
 from dart_drake.envs.station import build_env_station, object_pose, set_object_pose
-from dart_drake.models.objects.registry import CATEGORIES
+from dart_drake.families import family_names
 from dart_drake.systems.command import CONTROL_PERIOD
 
 
@@ -192,7 +192,7 @@ def render_what_if(frames: int = 30) -> dict:
         set_object_pose(st, plant.GetMyMutableContextFromRoot(ctx), NOMINAL_POSE[family])
         return round(station_frame_ms(st, ctx, frames), 3)
 
-    result = {f"{f}_render_median_ms": render_ms(f, False) for f in CATEGORIES}
+    result = {f"{f}_render_median_ms": render_ms(f, False) for f in family_names()}
     result["bucket_without_handle_capsules_render_median_ms"] = render_ms("bucket", True)
     return result
 
@@ -208,7 +208,7 @@ def _plant_config() -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--families", nargs="+", default=list(CATEGORIES),
+    parser.add_argument("--families", nargs="+", default=list(family_names()),
                         help="families to measure (default: all seven)")
     parser.add_argument("--steps", type=int, default=100, help="measured control steps")
     parser.add_argument("--warmup", type=int, default=10, help="unmeasured steps first")

@@ -47,7 +47,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from dart_drake.bench import emit, machine_info, station_frame_ms
-from dart_drake.models.objects.registry import CATEGORIES
+from dart_drake.families import family_names
 
 SIZE, FOVY_DEG = 64, 69.4
 GREY = [0.5, 0.5, 0.5, 1.0]
@@ -177,11 +177,11 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmpdir:
         draws = draw_sweep(counts, frames, tmpdir)
         tris = triangle_sweep(faces, frames, tmpdir)
-    families = (["laptop"] if args.quick else list(CATEGORIES)) if args.families is None \
+    families = (["laptop"] if args.quick else list(family_names())) if args.families is None \
         else args.families
     for f in families:
-        if f not in CATEGORIES:
-            parser.error(f"--families: {f!r} is not one of {list(CATEGORIES)}")
+        if f not in family_names():
+            parser.error(f"--families: {f!r} is not one of {list(family_names())}")
     station = station_sweep(families, frames)
     a, b = _fit([r["boxes"] for r in draws], [r["separate"]["median_ms"] for r in draws])
     c, d = _fit([r["triangles"] for r in tris], [r["median_ms"] for r in tris])

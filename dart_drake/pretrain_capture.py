@@ -215,12 +215,11 @@ def capture_episode(env, instance_id: str, seed: int, config: CaptureConfig) -> 
     obs, _ = env.reset(seed=int(seed), options={"instance_id": instance_id})
     ed = base.current
     task, plant_ctx = ed.task, base.plant_context
-    q0 = float(task.joint.get_angle(plant_ctx))
+    q0 = task.obj.joint_position(plant_ctx)
     if config.randomize_joint:
         lo, hi = sorted((task.q_start, task.q_goal))
         q0 = float(rng.uniform(lo, hi))
-        task.joint.set_angle(plant_ctx, q0)
-        task.joint.set_angular_rate(plant_ctx, 0.0)
+        task.obj.set_joint_position(plant_ctx, q0, 0.0)
     locked = bool(rng.uniform() < config.lock_joint_prob)
     if locked:
         task.joint.Lock(plant_ctx)

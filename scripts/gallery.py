@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
+from dart_drake.families import family_names
 from dart_drake.models.objects.preview import build_preview_scene
-from dart_drake.models.objects.registry import CATEGORIES, SPLITS, list_instances
+from dart_drake.models.objects.registry import SPLITS, list_instances
 from dart_drake.models.objects.splits import unseen_feature
 
 STATES = {"start": 0.0, "mid": 0.45, "goal": 1.0}
@@ -56,8 +57,8 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("docs/gallery"),
                         help="output folder for the PNGs (default: docs/gallery)")
-    parser.add_argument("--categories", nargs="+", default=list(CATEGORIES),
-                        choices=list(CATEGORIES), help="families to render (default: all)")
+    parser.add_argument("--categories", nargs="+", default=list(family_names()),
+                        choices=list(family_names()), help="families to render (default: all)")
     parser.add_argument("--splits", nargs="+", default=list(SPLITS), choices=list(SPLITS),
                         help="splits to render (default: seen unseen)")
     parser.add_argument("--width", type=int, default=224, help="tile width in pixels")

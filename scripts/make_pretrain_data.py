@@ -36,7 +36,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from dart_drake.models.objects.registry import CATEGORIES, list_instances
+from dart_drake.families import family_names
+from dart_drake.models.objects.registry import list_instances
 from dart_drake.pretrain_capture import (
     NUM_CLASSES,
     CaptureConfig,
@@ -54,7 +55,7 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", help="output directory (required unless --test)")
-    p.add_argument("--families", nargs="+", choices=CATEGORIES, default=list(CATEGORIES),
+    p.add_argument("--families", nargs="+", choices=family_names(), default=list(family_names()),
                    help="object families (default: all seven)")
     p.add_argument("--seen-episodes", type=int, default=2,
                    help="episodes per seen instance, train + val (default 2; --full 250)")
@@ -320,7 +321,7 @@ def main(argv: list[str] | None = None) -> int:
     families, max_seen, max_unseen = args.families, args.max_seen_instances, \
         args.max_unseen_instances
     if args.test:
-        families = ["laptop", "faucet"] if args.families == list(CATEGORIES) else args.families
+        families = ["laptop", "faucet"] if args.families == list(family_names()) else args.families
         args.seen_episodes, args.unseen_episodes, max_seen, max_unseen = 2, 1, 1, 1
         args.steps, args.first_frame, args.frame_every, args.val_fraction = 10, 5, 5, 0.5
         if args.out is None:

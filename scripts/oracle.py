@@ -25,9 +25,10 @@ import subprocess
 import sys
 import time
 
-from dart_drake.models.objects.registry import CATEGORIES, SPLITS, parse_instance_id
-from dart_drake.oracle_episode import HORIZON, run_episode
-from dart_drake.oracle_eval import (
+from dart_drake.families import family_names
+from dart_drake.models.objects.registry import SPLITS, parse_instance_id
+from dart_drake.oracle.episode import HORIZON, run_episode
+from dart_drake.oracle.evaluation import (
     BACKENDS,
     EvalConfig,
     evaluate,
@@ -80,7 +81,7 @@ def _merge(paths: list[str], out: str, report: str | None, command: str) -> int:
         with open(p) as f:
             shards.append(json.load(f))
     records, meta = merge_shards(shards, names=paths)
-    families = sorted({r["family"] for r in records}, key=list(CATEGORIES).index)
+    families = sorted({r["family"] for r in records}, key=list(family_names()).index)
     splits = [s for s in SPLITS if any(r["split"] == s for r in records)]
     first, last = (int(x) for x in meta["seeds"].split(".."))
     missing = missing_episodes(records, families, splits, last - first + 1, first)
@@ -104,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--family", nargs="+", default=["all"],
-                        help=f"families to evaluate, or 'all' (one of {list(CATEGORIES)})")
+                        help=f"families to evaluate, or 'all' (one of {list(family_names())})")
     parser.add_argument("--split", default="seen", choices=[*SPLITS, "both"],
                         help="instance split(s) to evaluate")
     parser.add_argument("--episodes-per-instance", type=int, default=20,
@@ -142,10 +143,10 @@ def main(argv: list[str] | None = None) -> int:
         if not args.out:
             parser.error("--merge needs --out")
         return _merge(args.merge, args.out, args.report, command)
-    families = list(CATEGORIES) if "all" in args.family else args.family
+    families = list(family_names()) if "all" in args.family else args.family
     for f in families:
-        if f not in CATEGORIES:
-            parser.error(f"--family: {f!r} is not one of {list(CATEGORIES)} or 'all'")
+        if f not in family_names():
+            parser.error(f"--family: {f!r} is not one of {list(family_names())} or 'all'")
     splits = list(SPLITS) if args.split == "both" else [args.split]
     if args.meshcat or args.record:
         instance = args.instance or f"{families[0]}/{splits[0]}/000"

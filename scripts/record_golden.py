@@ -9,14 +9,14 @@ from pathlib import Path
 import numpy as np
 
 from dart_drake.eval.golden import GOLDEN_STEPS, record_golden
-from dart_drake.models.objects.registry import CATEGORIES
+from dart_drake.families import family_names
 
 DEFAULT_DIR = Path(__file__).resolve().parents[1] / "tests" / "data" / "golden"
 
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--family", nargs="+", default=list(CATEGORIES),
+    p.add_argument("--family", nargs="+", default=list(family_names()),
                    help="families to record (default: all)")
     p.add_argument("--out", type=Path, default=DEFAULT_DIR,
                    help="folder for <family>.npz (default: tests/data/golden)")
@@ -26,9 +26,9 @@ def main(argv: list[str] | None = None) -> None:
     a = p.parse_args(argv)
     if a.test:
         a.family, a.steps = ["laptop"], 3
-    unknown = [f for f in a.family if f not in CATEGORIES]
+    unknown = [f for f in a.family if f not in family_names()]
     if unknown:
-        p.error(f"--family: unknown {unknown}; known: {list(CATEGORIES)}")
+        p.error(f"--family: unknown {unknown}; known: {list(family_names())}")
     a.out.mkdir(parents=True, exist_ok=True)
     for family in a.family:
         rec = record_golden(family, steps=a.steps)

@@ -60,34 +60,41 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValuePro
 
 from dart_drake.models.robot import PALM_CENTER_P, PALM_NORMAL_P, Robot
 from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD, MAX_LINEAR
-from dart_drake.tasks.base import TurnTask
-from dart_drake.tasks.bucket import BucketTask
 
 
 @dataclass(frozen=True)
 class FamilyReward:
-    """DexArt's per-family reward structure."""
+    """DexArt's per-family reward structure (one in each family spec,
+    ``FamilySpec.reward``).
+
+    ``min_fingers`` finger groups (and the palm if ``require_palm``) on the functional
+    part are firm contact; ``penalty_scale`` is the penalty coefficient c;
+    ``negative_progress`` adds the wrong-way term; ``lift_terms`` replaces the progress
+    and early-success terms by DexArt's bucket terms (lift, palm down, base touch) and
+    needs progress ≥ ``lift_min_progress`` for stage 3. The progress term reads the
+    task's ``reward_progress`` (a turn task: the turned angle).
+    """
 
     min_fingers: int
     require_palm: bool
     penalty_scale: float
-    progress_is_angle: bool = False
     negative_progress: bool = False
-    bucket: bool = False
+    lift_terms: bool = False
     stage_distance: float = 0.2
     #: −0.1 per arm link on the object (True) or −0.1 if any (False: DexArt's bucket).
     arm_contact_count: bool = True
+    lift_min_progress: float = 0.5
 
-
-FAMILY_REWARDS: dict[str, FamilyReward] = {
-    "laptop": FamilyReward(2, True, 0.01, negative_progress=True),
-    "box": FamilyReward(2, True, 0.01, negative_progress=True),
-    "toilet": FamilyReward(2, False, 0.005, negative_progress=True),
-    "trashcan": FamilyReward(2, False, 0.005, negative_progress=True),
-    "faucet": FamilyReward(2, True, 0.01, progress_is_angle=True),
-    "dispenser": FamilyReward(2, True, 0.01, progress_is_angle=True),
-    "bucket": FamilyReward(3, False, 0.1, bucket=True, arm_contact_count=False),
-}
+    def __post_init__(self) -> None:
+        if not 1 <= self.min_fingers <= 5:
+            raise ValueError(f"min_fingers must be in [1, 5], got {self.min_fingers!r}")
+        if not (np.isfinite(self.penalty_scale) and self.penalty_scale >= 0):
+            raise ValueError(f"penalty_scale must be finite and >= 0, got {self.penalty_scale!r}")
+        if not (np.isfinite(self.stage_distance) and self.stage_distance > 0):
+            raise ValueError(f"stage_distance must be > 0, got {self.stage_distance!r}")
+        if not 0.0 <= self.lift_min_progress <= 1.0:
+            raise ValueError(f"lift_min_progress must be in [0, 1], got "
+                             f"{self.lift_min_progress!r}")
 
 TERM_NAMES: tuple[str, ...] = (
     "reach", "negative_progress", "contact", "arm_contact", "progress", "early_success",
@@ -148,7 +155,7 @@ def stage(spec: FamilyReward, x: RewardInputs) -> int:
         return 1
     firm = x.fingers_on_functional >= spec.min_fingers and (x.palm_on_functional
                                                             or not spec.require_palm)
-    if not firm or (spec.bucket and x.progress < 0.5):
+    if not firm or (spec.lift_terms and x.progress < spec.lift_min_progress):
         return 2
     return 3
 
@@ -174,7 +181,7 @@ def dense_reward_terms(spec: FamilyReward, x: RewardInputs,
         r["arm_contact"] = -0.1 * arm
     if spec.negative_progress and s < 3 and x.progress_raw < 0:
         r["negative_progress"] = 0.5 * x.progress_raw
-    if spec.bucket:
+    if spec.lift_terms:
         _bucket_terms(r, s, x)
     elif s == 3:
         r["progress"] = 1.0 * x.progress
@@ -214,21 +221,15 @@ def measure(task, robot: Robot, plant_context: Context, contacts: ContactResults
     X_WP = task.palm_body.EvalPoseInWorld(plant_context)
     palm = X_WP.multiply(PALM_CENTER_P)
     handle = task.handle_position(plant_context)
-    q, q0, q1 = task.joint_angle(plant_context), task.q_start, task.q_goal
+    q, q0, q1 = task.joint_position(plant_context), task.q_start, task.q_goal
     raw = 1.0 - abs(q - q1) / abs(q0 - q1)
-    progress = (float(task.turned(plant_context)) if isinstance(task, TurnTask)
-                else float(np.clip(raw, 0.0, 1.0)))
+    progress = task.reward_progress(plant_context, raw)
     qvel = np.concatenate([plant.GetVelocities(plant_context, robot.arm),
                            plant.GetVelocities(plant_context, robot.hand_instance)])
     v_cmd = np.clip(np.asarray(action, float)[0:3], -1.0, 1.0) * MAX_LINEAR
     err = float(np.linalg.norm(palm - np.asarray(prev_palm_W) - v_cmd * period))
     on_rest = len(summary.fingers_on_rest) + int(summary.palm_on_rest)
-    extra = {}
-    if isinstance(task, BucketTask):
-        V = task.obj.base_body.EvalSpatialVelocityInWorld(plant_context)
-        extra = {"lift": float(task.lift_height(plant_context)),
-                 "object_speed": float(np.linalg.norm(V.translational())
-                                       + np.linalg.norm(V.rotational()))}
+    extra = task.reward_extras(plant_context)
     return RewardInputs(
         palm_distance=float(np.linalg.norm(palm - handle)), progress=progress,
         progress_raw=float(raw), success=bool(task.is_success(plant_context)),
@@ -244,6 +245,8 @@ def measure(task, robot: Robot, plant_context: Context, contacts: ContactResults
 
 class TaskRewardSystem(LeafSystem):
     """The dense task reward (+ optional r_MPR) of one control step.
+
+    ``params``: the family's reward parameters (default: its spec's ``reward``).
 
     Input ports:
       - ``plant_state`` (vector): the station plant's [q; v].
@@ -263,16 +266,18 @@ class TaskRewardSystem(LeafSystem):
     """
 
     def __init__(self, task, robot: Robot, horizon: int, config: RewardConfig | None = None,
-                 period: float = CONTROL_PERIOD, X_WBase: RigidTransform | None = None
-                 ) -> None:
+                 period: float = CONTROL_PERIOD, X_WBase: RigidTransform | None = None,
+                 params: FamilyReward | None = None) -> None:
         super().__init__()
-        if task.obj.category not in FAMILY_REWARDS:
-            raise ValueError(f"no reward for family {task.obj.category!r}")
+        if params is None:
+            from dart_drake.families import get_family
+
+            params = get_family(task.obj.category).reward
         if int(horizon) != horizon or horizon < 1:
             raise ValueError(f"horizon must be a positive integer, got {horizon!r}")
         self._task, self._robot = task, robot
         self._plant = task.plant
-        self._spec = FAMILY_REWARDS[task.obj.category]
+        self._spec = params
         self._config = RewardConfig() if config is None else config
         self._horizon, self._period = int(horizon), float(period)
         self._X_WBase = RigidTransform() if X_WBase is None else RigidTransform(X_WBase)
@@ -319,7 +324,7 @@ class TaskRewardSystem(LeafSystem):
         # bonus needs success; the new step's action has invalidated their cache). At
         # t = 0 there is no previous step (the reset state is not a step's outcome).
         scratch = self._scratch.Eval(context)
-        if (not self._spec.bucket and round(context.get_time() / self._period) >= 1
+        if (not self._spec.lift_terms and round(context.get_time() / self._period) >= 1
                 and self._task.is_success(scratch)
                 and self._terms.Eval(context)[0]["early_success"] != 0.0):
             discrete_state.get_mutable_vector(self._paid_state).SetAtIndex(0, 1.0)

@@ -171,7 +171,7 @@ def _set_initial_state(plant: MultibodyPlant, robot: Robot, obj, scenario: Scena
     joint = getattr(obj, "joint", None)
     if joint is not None:
         q0 = obj.q_start if np.isnan(scenario.object_q0) else scenario.object_q0
-        joint.set_default_angle(float(q0))
+        joint.set_default_positions([float(q0)])
 
 
 def build_station(scenario: Scenario | None = None, meshcat: Meshcat | None = None) -> Station:

@@ -12,22 +12,23 @@ import pytest
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RotationMatrix
 
+from dart_drake.families import family_names
 from dart_drake.models.objects.registry import instance_params, list_instances
-from dart_drake.oracle_episode import EpisodeLoop, episode_scenario, run_env_episode, run_episode
-from dart_drake.oracle_eval import (
+from dart_drake.oracle.episode import EpisodeLoop, episode_scenario, run_env_episode, run_episode
+from dart_drake.oracle.evaluation import (
     EvalConfig,
     markdown_table,
     merge_shards,
     missing_episodes,
     summarize,
 )
-from dart_drake.oracle_geometry import (
+from dart_drake.oracle.geometry import (
     front_gap,
     palm_rotation,
     rotation_about,
     rotation_vector,
 )
-from dart_drake.oracle_params import FAMILY_STROKES, HAND_SHAPES, Stroke, hand_vector
+from dart_drake.oracle.params import HAND_SHAPES, Stroke, hand_vector
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "oracle.py"
 
@@ -72,7 +73,7 @@ def test_front_gap_is_the_modelled_overhang(instance_id, overhang):
 def test_every_family_has_strokes_with_known_hand_shapes():
     names = ["WRJ1", "WRJ0", "FFJ3", "FFJ2", "FFJ1", "MFJ3", "MFJ2", "MFJ1", "RFJ3", "RFJ2",
              "RFJ1", "LFJ4", "LFJ3", "LFJ2", "LFJ1", "THJ4", "THJ3", "THJ2", "THJ1", "THJ0"]
-    assert set(FAMILY_STROKES) == {"toilet", "laptop", "faucet", "bucket", "trashcan", "box",
+    assert set(family_names()) == {"toilet", "laptop", "faucet", "bucket", "trashcan", "box",
                                    "dispenser"}
     for shape in HAND_SHAPES.values():
         assert hand_vector(shape, names).shape == (20,)
@@ -135,7 +136,7 @@ def test_env_backend_solves_a_seen_instance():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("family", sorted(FAMILY_STROKES))
+@pytest.mark.parametrize("family", sorted(family_names()))
 def test_oracle_solves_every_family(family):
     for seed in (0, 1):
         result = run_episode(f"{family}/seen/001", seed)

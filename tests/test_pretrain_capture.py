@@ -103,9 +103,9 @@ def test_capture_labels_objects_and_hand(laptop_env):
     assert np.mean(cc[:, 2] > 0) >= 0.5  # the hand is in view in most frames
     assert min(near) < 0.35
     # the cloud is in the robot base frame (the world here) and inside the crop box
-    from dart_drake.envs.family_config import family_view
+    from dart_drake.families import get_family
 
-    view = family_view("laptop")
+    view = get_family("laptop").view
     assert np.all(ep.points >= np.asarray(view.crop_lower) - 1e-5)
     assert np.all(ep.points <= np.asarray(view.crop_upper) + 1e-5)
 

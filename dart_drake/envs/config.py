@@ -6,7 +6,7 @@ from YAML with :func:`load_env_config`; no postponed annotations here, as
 from dataclasses import dataclass, field
 
 from dart_drake.ltl import INSTRUCTION_SETS
-from dart_drake.models.objects.registry import CATEGORIES, SPLITS, parse_instance_id
+from dart_drake.models.objects.registry import SPLITS, categories, parse_instance_id
 from dart_drake.systems.command import SafetyConfig
 from dart_drake.systems.point_cloud import AugmentationConfig
 from dart_drake.systems.rewards import RewardConfig
@@ -63,8 +63,8 @@ class EnvConfig:
     ltl_max_len: int = LTL_MAX_LEN
 
     def __post_init__(self) -> None:
-        if self.family not in CATEGORIES:
-            raise ValueError(f"family must be one of {list(CATEGORIES)}, got {self.family!r}")
+        if self.family not in categories():
+            raise ValueError(f"family must be one of {list(categories())}, got {self.family!r}")
         if self.split not in SPLITS:
             raise ValueError(f"split must be one of {list(SPLITS)}, got {self.split!r}")
         if self.instruction_set not in INSTRUCTION_SETS:

@@ -35,13 +35,12 @@ from dataclasses import fields
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from pydrake.math import RigidTransform
 
 from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.diagram import EnvDiagram, build_env_diagram, hold_action, ltl_vocabulary
 from dart_drake.envs.station import object_pose, set_object_pose
 from dart_drake.ltl import FALSE, TRUE, parse
-from dart_drake.models.objects.poses import NOMINAL_POSE, sample_object_pose
+from dart_drake.models.objects.poses import nominal_pose, sample_object_pose
 from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD
 from dart_drake.systems.ltl_systems import LtlEvent
 from dart_drake.systems.observation import PROPRIOCEPTION_SIZE
@@ -167,7 +166,7 @@ class DartEnv(gym.Env):
         if X_WO is None:
             category = self.config.family
             X_WO = (sample_object_pose(category, rng) if self.config.randomize_pose
-                    else RigidTransform(NOMINAL_POSE[category]))
+                    else nominal_pose(category))
         instruction = options.get("instruction") or self._instructions[
             int(rng.integers(len(self._instructions)))]
         episode_seed = int(options.get("episode_seed", rng.integers(2**31 - 1)))

@@ -45,8 +45,9 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource
 
 from dart_drake.envs.config import EnvConfig
-from dart_drake.envs.family_config import HOME_PALM_HEIGHT, family_view
 from dart_drake.envs.station import EnvStation, arm_q_for_palm_height, build_env_station
+from dart_drake.families import get_family
+from dart_drake.families.view import HOME_PALM_HEIGHT
 from dart_drake.ltl import Vocabulary, parse
 from dart_drake.ltl.task_propositions import all_propositions
 from dart_drake.models.robot import PALM_CENTER_P
@@ -120,7 +121,7 @@ class EnvDiagram:
 def env_scenario(config: EnvConfig, instance_id: str) -> Scenario:
     scenario = Scenario(object_instance=instance_id)
     scenario.camera.width = scenario.camera.height = config.camera_size
-    view = family_view(config.family)
+    view = get_family(config.family).view
     scenario.camera.X_PB = _transform(view.X_WCamera())
     if abs(view.start_palm_height - HOME_PALM_HEIGHT) > 1e-9:
         scenario.arm_q0 = list(arm_q_for_palm_height(view.start_palm_height))
@@ -137,7 +138,7 @@ def build_env_diagram(config: EnvConfig, instance_id: str) -> EnvDiagram:
     X_WBase = scenario.robot_base.GetDeterministicValue()
     task = make_task(plant, station.obj, robot.palm_body, robot.hand.finger_bodies,
                      robot.arm_bodies, PALM_CENTER_P)
-    view = family_view(config.family)
+    view = get_family(config.family).view
     b = DiagramBuilder()
     st = b.AddNamedSystem("station", station.diagram)
     cmd = b.AddNamedSystem("command", CommandSystem(plant, robot, period, config.safety))

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from dart_drake.envs.dart_env import DartEnv
-from dart_drake.models.objects.registry import CATEGORIES
+from dart_drake.families import family_names
 from dart_drake.models.robot import PALM_CENTER_P
 
 
@@ -76,7 +76,7 @@ def main() -> None:
     parser.add_argument("--out", default="docs/tasks", help="output folder for <family>.png")
     parser.add_argument("--steps", type=int, default=30, help="scripted approach steps")
     parser.add_argument("--size", type=int, default=320, help="colour render size (px)")
-    parser.add_argument("--families", nargs="+", default=list(CATEGORIES),
+    parser.add_argument("--families", nargs="+", default=list(family_names()),
                         help="families to render")
     parser.add_argument("--test", action="store_true",
                         help="smoke mode: one family, 2 steps, 64 px, into a temp folder")

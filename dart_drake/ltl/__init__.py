@@ -40,8 +40,6 @@ from dart_drake.ltl.progression import (
 from dart_drake.ltl.simplify import conj, disj, implies, neg, normalize
 from dart_drake.ltl.task_propositions import (
     ARM_CONTACT,
-    FAMILIES,
-    FAMILY_PROPOSITIONS,
     HAND_RELEASED,
     FamilyPropositions,
     family_propositions,
@@ -50,7 +48,7 @@ from dart_drake.ltl.tasks import INSTRUCTION_SETS, instruction_formulas, instruc
 from dart_drake.ltl.vocabulary import Vocabulary
 
 __all__ = [
-    "ARM_CONTACT", "EDGE_TYPES", "FALSE", "FAMILIES", "FAMILY_PROPOSITIONS", "HAND_RELEASED",
+    "ARM_CONTACT", "EDGE_TYPES", "FALSE", "HAND_RELEASED",
     "INSTRUCTION_SETS", "OPERATOR_WORDS", "TRUE",
     "Always", "And", "Const", "Dfa", "Eventually", "FamilyPropositions", "Formula",
     "LtlSyntaxError", "Next", "Not", "Or", "Prop", "Until", "Vocabulary",

@@ -1,6 +1,7 @@
-"""Proposition names of every object family (the one place that defines them).
+"""Proposition names: the shared ones and the ``FamilyPropositions`` record.
 
-Each family has three stage propositions ``(approached, grasped, success)``:
+Each family has three stage propositions ``(approached, grasped, success)``, named in
+its spec (``dart_drake/families/<family>.py``, ``FamilySpec.propositions``); today:
 
 =========  ======================  ==============  ==============
 family     approached              grasped         success
@@ -17,7 +18,7 @@ dispenser  dispenser_approached    pump_grasped    pump_turned
 and two shared propositions: ``arm_contact`` (a body of the arm, i.e.
 anything but the hand, touches any other body) and ``hand_released`` (no
 hand–object contact). Task classes, the labeling system and the formula sets
-import these names from here.
+read the stage names from the family registry (``dart_drake.families``).
 """
 
 from __future__ import annotations
@@ -31,18 +32,6 @@ class FamilyPropositions(NamedTuple):
     success: str
 
 
-FAMILY_PROPOSITIONS: dict[str, FamilyPropositions] = {
-    "toilet": FamilyPropositions("toilet_approached", "lid_grasped", "lid_opened"),
-    "laptop": FamilyPropositions("laptop_approached", "screen_grasped", "screen_opened"),
-    "faucet": FamilyPropositions("faucet_approached", "handle_grasped", "handle_turned"),
-    "bucket": FamilyPropositions("bucket_approached", "handle_grasped", "bucket_lifted"),
-    "trashcan": FamilyPropositions("trashcan_approached", "lid_grasped", "lid_opened"),
-    "box": FamilyPropositions("box_approached", "lid_grasped", "lid_opened"),
-    "dispenser": FamilyPropositions("dispenser_approached", "pump_grasped", "pump_turned"),
-}
-
-FAMILIES: tuple[str, ...] = tuple(FAMILY_PROPOSITIONS)
-
 ARM_CONTACT = "arm_contact"
 HAND_RELEASED = "hand_released"
 SHARED_PROPOSITIONS: tuple[str, ...] = (ARM_CONTACT, HAND_RELEASED)
@@ -50,14 +39,17 @@ SHARED_PROPOSITIONS: tuple[str, ...] = (ARM_CONTACT, HAND_RELEASED)
 
 def family_propositions(family: str) -> frozenset[str]:
     """Every proposition a task of ``family`` can label (stages + shared)."""
-    if family not in FAMILY_PROPOSITIONS:
-        raise ValueError(f"family: unknown family {family!r}; known: {list(FAMILIES)}")
-    return frozenset(FAMILY_PROPOSITIONS[family]) | frozenset(SHARED_PROPOSITIONS)
+    from dart_drake.families import get_family
+
+    return get_family(family).all_propositions
 
 
 def all_propositions() -> frozenset[str]:
-    """Union of the propositions of all families (e.g. for a shared Vocabulary)."""
+    """Union of the propositions of all registered families (e.g. for a shared
+    Vocabulary)."""
+    from dart_drake.families import all_families
+
     out: set[str] = set(SHARED_PROPOSITIONS)
-    for names in FAMILY_PROPOSITIONS.values():
-        out |= set(names)
+    for spec in all_families():
+        out |= set(spec.propositions)
     return frozenset(out)

@@ -3,8 +3,8 @@ Full / Heterogeneous / Complex task sets (Table "Transfer", Sec. IV).
 
 Every set is a list of templates over the placeholders ``{a}`` (approached),
 ``{g}`` (grasped), ``{s}`` (success), ``{c}`` (``arm_contact``) and ``{r}``
-(``hand_released``), filled in with the names of
-:data:`dart_drake.ltl.task_propositions.FAMILY_PROPOSITIONS`. All formulas are
+(``hand_released``), filled in with a family's stage propositions (its spec,
+``dart_drake/families/<family>.py``; a family may also give its own sets). All formulas are
 co-safe (no ``G``; negation only on propositions). docs/ltl.md explains each.
 """
 
@@ -12,12 +12,7 @@ from __future__ import annotations
 
 from dart_drake.ltl.formula import Formula
 from dart_drake.ltl.parser import parse
-from dart_drake.ltl.task_propositions import (
-    ARM_CONTACT,
-    FAMILIES,
-    FAMILY_PROPOSITIONS,
-    HAND_RELEASED,
-)
+from dart_drake.ltl.task_propositions import ARM_CONTACT, HAND_RELEASED, FamilyPropositions
 
 # (template, meaning); the first "full" template is the paper's Example 1.
 TEMPLATES: dict[str, tuple[tuple[str, str], ...]] = {
@@ -66,26 +61,38 @@ TEMPLATES: dict[str, tuple[tuple[str, str], ...]] = {
 INSTRUCTION_SETS: tuple[str, ...] = tuple(TEMPLATES)
 
 
-def _fill(template: str, family: str) -> str:
-    names = FAMILY_PROPOSITIONS[family]
-    return template.format(
-        a=names.approached, g=names.grasped, s=names.success, c=ARM_CONTACT, r=HAND_RELEASED
-    )
+def fill_templates(names: FamilyPropositions) -> dict[str, tuple[str, ...]]:
+    """Every instruction set's templates filled in with one family's stage propositions
+    (a family spec's default ``instruction_sets``)."""
+    return {set_name: tuple(t.format(a=names.approached, g=names.grasped, s=names.success,
+                                     c=ARM_CONTACT, r=HAND_RELEASED) for t, _ in templates)
+            for set_name, templates in TEMPLATES.items()}
 
 
-def _check(family: str, name: str) -> None:
-    if family not in FAMILY_PROPOSITIONS:
-        raise ValueError(f"family: unknown family {family!r}; known: {list(FAMILIES)}")
-    if name not in TEMPLATES:
-        raise ValueError(f"name: unknown instruction set {name!r}; known: {list(INSTRUCTION_SETS)}")
+def check_instruction_set(label: str, texts, allowed: frozenset[str]) -> None:
+    """ValueError naming ``label`` unless every text parses to a co-safe formula over
+    ``allowed`` propositions."""
+    from dart_drake.ltl.formula import is_co_safe, propositions
+
+    if not texts:
+        raise ValueError(f"{label}: empty instruction set")
+    for text in texts:
+        f = parse(text)
+        extra = propositions(f) - allowed
+        if extra:
+            raise ValueError(f"{label}: {text!r} names unknown propositions {sorted(extra)}")
+        if not is_co_safe(f):
+            raise ValueError(f"{label}: {text!r} is not co-safe")
 
 
 def instruction_set(family: str, name: str) -> list[str]:
-    """Formula texts of instruction set ``name`` ("full", "heterogeneous", "complex")."""
-    _check(family, name)
-    return [_fill(t, family) for t, _ in TEMPLATES[name]]
+    """Formula texts of instruction set ``name`` ("full", "heterogeneous", "complex") of
+    ``family`` (its spec's ``instruction_sets``)."""
+    from dart_drake.families import get_family
 
-
+    if name not in TEMPLATES:
+        raise ValueError(f"name: unknown instruction set {name!r}; known: {list(INSTRUCTION_SETS)}")
+    return list(get_family(family).instruction_sets[name])
 def instruction_formulas(family: str, name: str) -> list[Formula]:
     """Parsed formulas of :func:`instruction_set`."""
     return [parse(text) for text in instruction_set(family, name)]

@@ -23,11 +23,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import Body
 
-from dart_drake.ltl.task_propositions import (
-    ARM_CONTACT,
-    FAMILY_PROPOSITIONS,
-    HAND_RELEASED,
-)
+from dart_drake.ltl.task_propositions import ARM_CONTACT, HAND_RELEASED, FamilyPropositions
 from dart_drake.models.objects.registry import ObjectHandle
 
 FINGERS: tuple[str, ...] = ("ff", "mf", "rf", "lf", "th")
@@ -74,7 +70,11 @@ class ArticulatedTask:
     ``palm_point`` the point of the palm (palm body frame) used for the approach
     distance (default the palm body origin); ``hand_bodies`` optionally every body of
     the hand (palm and fingers may be included): the others (wrist, forearm) count as
-    hand for ``hand_released`` but never as palm or finger.
+    hand for ``hand_released`` but never as palm or finger. ``propositions``: the three
+    stage names (default: the family spec's, ``dart_drake.families``).
+
+    The functional joint may be revolute (angle, rad) or prismatic (translation, m):
+    progress, success and the reward read ``joint_position``.
     """
 
     family: ClassVar[str] = ""
@@ -89,7 +89,8 @@ class ArticulatedTask:
     def __init__(self, plant: MultibodyPlant, obj: ObjectHandle, palm_body: Body,
                  finger_bodies: dict[str, list[Body]], arm_bodies: list[Body],
                  palm_point: np.ndarray | None = None,
-                 hand_bodies: list[Body] | None = None) -> None:
+                 hand_bodies: list[Body] | None = None,
+                 propositions: FamilyPropositions | None = None) -> None:
         if obj.category != self.family:
             raise ValueError(f"obj.category must be {self.family!r} for "
                              f"{type(self).__name__}, got {obj.category!r}")
@@ -107,7 +108,11 @@ class ArticulatedTask:
         self._X_BPalm = RigidTransform(self.palm_point)
         self._handle_body = self.handle_frame.body()
         self._X_BHandle = self.handle_frame.GetFixedPoseInBodyFrame()
-        names = FAMILY_PROPOSITIONS[self.family]
+        if propositions is None:
+            from dart_drake.families import get_family
+
+            propositions = get_family(self.family).propositions
+        names = FamilyPropositions(*propositions)
         self.approached_name, self.grasped_name, self.success_name = names
         self.propositions: frozenset[str] = frozenset((*names, ARM_CONTACT, HAND_RELEASED))
         self._functional = {b.index() for b in obj.functional_bodies}
@@ -131,17 +136,32 @@ class ArticulatedTask:
     def q_goal(self) -> float:
         return self.obj.q_goal
 
+    def joint_position(self, plant_context) -> float:
+        """The functional joint's coordinate: an angle (rad) or a translation (m)."""
+        return float(self.joint.GetOnePosition(plant_context))
+
     def joint_angle(self, plant_context) -> float:
-        return float(self.joint.get_angle(plant_context))
+        """Alias of :meth:`joint_position` (the name from the revolute-only days)."""
+        return self.joint_position(plant_context)
 
     def progress(self, plant_context) -> float:
         """1 − |q − q_goal| / |q_start − q_goal|, clipped to [0, 1]."""
-        q = self.joint_angle(plant_context)
+        q = self.joint_position(plant_context)
         span = abs(self.q_start - self.q_goal)
         return min(1.0, max(0.0, 1.0 - abs(q - self.q_goal) / span))  # plain floats: hot path
 
     def is_success(self, plant_context) -> bool:
         return self.progress(plant_context) > self.success_progress
+
+    # ---- reward hooks (systems/rewards.py) -------------------------------------------
+    def reward_progress(self, plant_context, raw: float) -> float:
+        """What the reward's progress term pays for: ``raw`` (the unclipped normalised
+        progress) clipped to [0, 1]; turn tasks pay the turned angle."""
+        return float(np.clip(raw, 0.0, 1.0))
+
+    def reward_extras(self, plant_context) -> dict[str, float]:
+        """Extra ``RewardInputs`` fields of the family (the bucket's lift); none here."""
+        return {}
 
     # ---- geometry ------------------------------------------------------------------
     def handle_position(self, plant_context) -> np.ndarray:
@@ -242,7 +262,10 @@ class TurnTask(ArticulatedTask):
     def turned(self, plant_context) -> float:
         """Signed angle turned from q_start towards q_goal (rad)."""
         sign = 1.0 if self.q_goal >= self.q_start else -1.0
-        return sign * (self.joint_angle(plant_context) - self.q_start)
+        return sign * (self.joint_position(plant_context) - self.q_start)
 
     def is_success(self, plant_context) -> bool:
         return self.turned(plant_context) > self.success_angle
+
+    def reward_progress(self, plant_context, raw: float) -> float:
+        return float(self.turned(plant_context))

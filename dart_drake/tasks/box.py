@@ -12,7 +12,7 @@ class BoxTask(ArticulatedTask):
     a strap), lifts it and swings the lid about its back hinge until it is open.
 
     **Randomizations:** the instance; position uniform ±0.1 m in x and y, yaw ±60°
-    around ``NOMINAL_POSE["box"]`` (as the laptop, the family it transfers from).
+    around the nominal pose (the family spec) (as the laptop, the family it transfers from).
 
     **Success:** lid progress > 0.95 with q_start = 0 and q_goal = ``open_angle``.
 

@@ -12,7 +12,7 @@ class DispenserTask(TurnTask):
     grasps or pushes it and turns it by a quarter turn.
 
     **Randomizations:** the instance; position offset uniform in [0, 0.1] m in x and
-    in y, yaw ±90° around ``NOMINAL_POSE["dispenser"]`` (as the faucet, the family it
+    in y, yaw ±90° around the nominal pose (the family spec) (as the faucet, the family it
     transfers from).
 
     **Success:** turned > 1.5 rad (q_start = 0, q_goal = π/2, the upper limit);

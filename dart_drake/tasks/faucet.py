@@ -12,7 +12,7 @@ class FaucetTask(TurnTask):
     a paddle, a cross or a knob), grasps or pushes it and turns it by a quarter turn.
 
     **Randomizations:** the instance; position offset uniform in [0, 0.1] m in x and
-    in y, yaw ±90° around ``NOMINAL_POSE["faucet"]`` (DexArt's faucet noise).
+    in y, yaw ±90° around the nominal pose (the family spec) (DexArt's faucet noise).
 
     **Success:** turned > 1.5 rad, turned = q − q_start (q_start = 0, q_goal = π/2,
     the upper limit); ``progress`` = turned / (π/2) clipped to [0, 1].

@@ -13,7 +13,7 @@ class LaptopTask(ArticulatedTask):
     about the back hinge until it is fully open.
 
     **Randomizations:** the instance; position uniform ±0.1 m in x and y, yaw ±60°
-    around ``NOMINAL_POSE["laptop"]``.
+    around the nominal pose (the family spec).
 
     **Success:** screen progress > 0.95 with q_start = 0 (closed) and q_goal =
     ``open_angle`` (the upper limit, 1.85–2.05 rad in the seen split).

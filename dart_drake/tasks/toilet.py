@@ -14,7 +14,7 @@ class ToiletTask(ArticulatedTask):
 
     **Randomizations:** the instance (a toilet of the seen or unseen split, see
     docs/objects.md); its position uniform ±0.2 m in x and y and its yaw ±45°
-    around ``NOMINAL_POSE["toilet"]``.
+    around the nominal pose (the family spec).
 
     **Success:** lid progress > 0.95, progress = 1 − |q − q_goal| / |q_start − q_goal|
     clipped to [0, 1] with q_start = 0 (closed) and q_goal = the lid's upper limit.

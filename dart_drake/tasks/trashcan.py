@@ -12,7 +12,7 @@ class TrashcanTask(ArticulatedTask):
     tab or a knob), grasps it and swings the lid up about its back hinge until open.
 
     **Randomizations:** the instance; position uniform ±0.2 m in x and y, yaw ±45°
-    around ``NOMINAL_POSE["trashcan"]`` (as the toilet, the family it transfers from).
+    around the nominal pose (the family spec) (as the toilet, the family it transfers from).
 
     **Success:** lid progress > 0.95 with q_start = 0 and q_goal = ``open_angle``.
 

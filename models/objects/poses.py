@@ -2,8 +2,9 @@
 
 The robot base is at the world origin facing +x; objects stand on the floor
 (z = 0) about 0.8 m in front of it, their front (−x of the object frame) facing
-the robot, so the nominal pose is a pure translation. ``NOMINAL_POSE`` is a module
-dict so the station can adjust it (``sample_object_pose`` reads it at call time).
+the robot, so the nominal pose is a pure translation. Both the nominal translation
+(``FamilySpec.nominal_xyz``) and the noise (``FamilySpec.pose_noise``) are in each
+family's spec (``dart_drake/families/<family>.py``), read at call time.
 
 Noise (DexArt's where it has one; ours for the three new families, copied from the
 family each one transfers from in the paper: trashcan←toilet, box←laptop,
@@ -31,10 +32,6 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
-NOMINAL_POSE: dict[str, RigidTransform] = {
-    c: RigidTransform([0.8, 0.0, 0.0])
-    for c in ("toilet", "laptop", "faucet", "bucket", "trashcan", "box", "dispenser")}
-
 
 @dataclass(frozen=True)
 class PoseNoise:
@@ -52,25 +49,30 @@ class PoseNoise:
             raise ValueError(f"yaw must be >= 0, got {self.yaw}")
 
 
-POSE_NOISE: dict[str, PoseNoise] = {
-    "toilet": PoseNoise(-0.20, 0.20, np.deg2rad(45.0)),
-    "laptop": PoseNoise(-0.10, 0.10, np.deg2rad(60.0)),
-    "faucet": PoseNoise(0.0, 0.10, np.deg2rad(90.0)),
-    "bucket": PoseNoise(-0.05, 0.05, 0.0),
-    "trashcan": PoseNoise(-0.20, 0.20, np.deg2rad(45.0)),
-    "box": PoseNoise(-0.10, 0.10, np.deg2rad(60.0)),
-    "dispenser": PoseNoise(0.0, 0.10, np.deg2rad(90.0)),
-}
+def nominal_pose(category: str) -> RigidTransform:
+    """The family's nominal object pose (a translation, ``FamilySpec.nominal_xyz``)."""
+    from dart_drake.families import get_family
+
+    return RigidTransform(list(get_family(category).nominal_xyz))
+
+
+def pose_noise(category: str) -> PoseNoise:
+    """The family's pose randomisation (``FamilySpec.pose_noise``)."""
+    from dart_drake.families import get_family
+
+    return get_family(category).pose_noise
 
 
 def sample_object_pose(category: str, rng: np.random.Generator) -> RigidTransform:
     """X_WO = nominal translation + (dx, dy, 0), rotated by a yaw about the object's
     vertical axis (composed after the nominal rotation)."""
-    if category not in POSE_NOISE:
-        raise ValueError(f"category must be one of {list(POSE_NOISE)}, got {category!r}")
-    noise = POSE_NOISE[category]
+    from dart_drake.families import family_names
+
+    if category not in family_names():
+        raise ValueError(f"category must be one of {list(family_names())}, got {category!r}")
+    noise = pose_noise(category)
     dx, dy = rng.uniform(noise.xy_low, noise.xy_high, size=2)
     yaw = float(rng.uniform(-noise.yaw, noise.yaw)) if noise.yaw > 0.0 else 0.0
-    nominal = NOMINAL_POSE[category]
+    nominal = nominal_pose(category)
     rotation = nominal.rotation().multiply(RollPitchYaw(0.0, 0.0, yaw).ToRotationMatrix())
     return RigidTransform(rotation, nominal.translation() + np.array([dx, dy, 0.0]))

@@ -62,7 +62,7 @@ class PreviewScene:
 
     def set_joint(self, q: float) -> None:
         ctx = self.plant.GetMyMutableContextFromRoot(self.simulator.get_mutable_context())
-        self.handle.joint.set_angle(ctx, q)
+        self.handle.set_joint_position(ctx, q)
 
     def images(self) -> tuple[np.ndarray, np.ndarray]:
         """(RGB uint8 H×W×3, render labels int32 H×W) at the current state."""

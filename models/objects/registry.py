@@ -1,17 +1,26 @@
 """Instance registry: stable instance ids, seeded parameters, and ``add_object``.
 
 An instance id is ``"<category>/<split>/<index>"`` with a 3-digit index, e.g.
-``laptop/seen/007``. Its parameters come from ``np.random.default_rng`` seeded by
+``laptop/seen/007``. The categories, their model generators and split sizes come from
+the family registry (``dart_drake.families``: ``FamilySpec.model``, ``.counts``), read at
+call time (the family modules import this module, so it never imports them at import
+time). Its parameters come from ``np.random.default_rng`` seeded by
 the SHA-256 of the id string, so one id always gives bit-identical model text in
 every process and on every machine (``splits.json`` holds the hashes that prove
 it). ``list_instances`` returns the committed splits; any larger index is also a
 valid id (the families generate as many instances as anyone wants).
+
+An instance whose model does not come from the family's generator (a URDF asset) is
+added with :func:`register_instance` and an :class:`InstanceSource`: its id names the
+family and any split word (``laptop/urdf/000``); ``add_object`` then adds the source's
+model with the family's task, labels and rewards.
 """
 
 from __future__ import annotations
 
 import hashlib
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,61 +37,138 @@ from pydrake.multibody.tree import (
     Joint,
     ModelInstanceIndex,
     PlanarJoint,
-    RevoluteJoint,
 )
 
-from dart_drake.models.objects import (
-    box,
-    bucket,
-    dispenser,
-    faucet,
-    laptop,
-    toilet,
-    trashcan,
-)
 from dart_drake.models.objects.common import Family
 from dart_drake.models.objects.sdf import ModelSpec
 from dart_drake.systems.labels import FUNCTIONAL, OBJECT, label_bodies
 
-FAMILIES: dict[str, Family] = {f.name: f for f in (
-    toilet.FAMILY, laptop.FAMILY, faucet.FAMILY, bucket.FAMILY,
-    trashcan.FAMILY, box.FAMILY, dispenser.FAMILY)}
-CATEGORIES: tuple[str, ...] = tuple(FAMILIES)
 SPLITS: tuple[str, ...] = ("seen", "unseen")
-#: Committed split sizes (seen, unseen); at least DexArt's for its four categories.
-COUNTS: dict[str, tuple[int, int]] = {
-    "toilet": (17, 11), "faucet": (11, 7), "laptop": (11, 6), "bucket": (11, 8),
-    "trashcan": (11, 6), "box": (11, 6), "dispenser": (11, 6)}
 
-_ID_RE = re.compile(r"^([a-z]+)/(seen|unseen)/(\d{3,})$")
+_ID_RE = re.compile(r"^([a-z]+)/([a-z]+)/(\d{3,})$")
 
 
-def _check_category(category: str) -> Family:
-    if category not in FAMILIES:
-        raise ValueError(f"category must be one of {list(CATEGORIES)}, got {category!r}")
-    return FAMILIES[category]
+def categories() -> tuple[str, ...]:
+    """Every registered family name (``dart_drake.families.family_names``)."""
+    from dart_drake.families import family_names
+
+    return family_names()
+
+
+def family_model(category: str) -> Family:
+    """The procedural model generator of ``category`` (its spec's ``model``)."""
+    from dart_drake.families import family_names, get_family
+
+    if category not in family_names():
+        raise ValueError(f"category must be one of {list(family_names())}, got {category!r}")
+    return get_family(category).model
+
+
+def split_counts(category: str) -> tuple[int, int]:
+    """Committed split sizes (seen, unseen) of ``category`` (its spec's ``counts``)."""
+    from dart_drake.families import get_family
+
+    family_model(category)
+    return get_family(category).counts
+
+
+@dataclass(frozen=True)
+class InstanceSource:
+    """An instance whose model comes from somewhere other than its family's generator
+    (e.g. a URDF file).
+
+    ``add_model(parser, name)`` adds the model to ``parser``'s plant as a model instance
+    named ``name`` and returns it. ``joint_name``, ``functional_links``, ``base_link`` and
+    ``grasp_frame`` name the functional joint, the functional links, the base link and
+    the frame at the functional point in that model; ``joint_targets`` is
+    ``(q_start, q_goal)``; ``params`` is whatever the family's oracle and tasks read from
+    ``ObjectHandle.params`` (may be None); ``model_text(name)``, when given, returns the
+    model's text (for ``instance_sdf`` / ``geometry_hash``).
+    """
+
+    add_model: Callable[[Parser, str], ModelInstanceIndex]
+    joint_name: str
+    functional_links: tuple[str, ...]
+    joint_targets: tuple[float, float]
+    base_link: str = "base"
+    grasp_frame: str = "grasp_point"
+    floating: bool = False
+    params: Any = None
+    model_text: Callable[[str], str] | None = None
+
+    def __post_init__(self) -> None:
+        if not callable(self.add_model):
+            raise ValueError("InstanceSource.add_model must be callable")
+        if not self.functional_links:
+            raise ValueError("InstanceSource.functional_links must name at least one link")
+        q0, q1 = self.joint_targets
+        if not (np.isfinite(q0) and np.isfinite(q1) and q0 != q1):
+            raise ValueError(f"InstanceSource.joint_targets must be two different finite "
+                             f"values, got {self.joint_targets!r}")
+
+
+_SOURCES: dict[str, InstanceSource] = {}
+
+
+def register_instance(instance_id: str, source: InstanceSource, replace: bool = False) -> None:
+    """Make ``instance_id`` (``<family>/<split word>/<index>``) an instance of a registered
+    family whose model comes from ``source``. The split word may be anything but
+    ``seen``/``unseen`` (those ids are the family's generator's); ValueError if the id
+    is taken and not ``replace``."""
+    m = _ID_RE.match(instance_id)
+    if m is None:
+        raise ValueError(f"instance_id must look like 'laptop/urdf/000', got {instance_id!r}")
+    family_model(m.group(1))
+    if m.group(2) in SPLITS:
+        raise ValueError(f"instance_id {instance_id!r}: the splits {list(SPLITS)} belong to "
+                         f"the family's generator; use another split word (e.g. 'urdf')")
+    if not isinstance(source, InstanceSource):
+        raise ValueError(f"source must be an InstanceSource, got {type(source).__name__}")
+    if instance_id in _SOURCES and not replace:
+        raise ValueError(f"instance {instance_id!r} is already registered")
+    _SOURCES[instance_id] = source
+
+
+def unregister_instance(instance_id: str) -> None:
+    if instance_id not in _SOURCES:
+        raise ValueError(f"instance {instance_id!r} is not a registered instance")
+    del _SOURCES[instance_id]
+
+
+def registered_instances(category: str | None = None) -> list[str]:
+    """Ids added with :func:`register_instance` (of one family, or all)."""
+    return [i for i in _SOURCES if category is None or i.split("/")[0] == category]
 
 
 def parse_instance_id(instance_id: str) -> tuple[str, str, int]:
-    """``"laptop/seen/007"`` -> ``("laptop", "seen", 7)``; ValueError if malformed."""
-    m = _ID_RE.match(instance_id)
+    """``"laptop/seen/007"`` -> ``("laptop", "seen", 7)``; ValueError if malformed, if the
+    family is unknown, or if the split is neither seen/unseen nor a registered one."""
+    m = _ID_RE.match(instance_id) if isinstance(instance_id, str) else None
     if m is None:
         raise ValueError(f"instance_id must look like 'laptop/seen/007', got {instance_id!r}")
-    _check_category(m.group(1))
+    family_model(m.group(1))
+    if m.group(2) not in SPLITS and instance_id not in _SOURCES:
+        raise ValueError(f"instance_id {instance_id!r}: split {m.group(2)!r} is not one of "
+                         f"{list(SPLITS)} and the id is not a registered instance")
     return m.group(1), m.group(2), int(m.group(3))
 
 
 def list_instances(category: str, split: str) -> list[str]:
-    """The committed instance ids of one category and split, in index order."""
-    _check_category(category)
+    """The committed instance ids of one category and split, in index order (for another
+    split word: the registered instances of that split)."""
+    family_model(category)
     if split not in SPLITS:
+        ids = sorted(i for i in registered_instances(category) if i.split("/")[1] == split)
+        if ids:
+            return ids
         raise ValueError(f"split must be one of {list(SPLITS)}, got {split!r}")
-    n = COUNTS[category][SPLITS.index(split)]
+    n = split_counts(category)[SPLITS.index(split)]
     return [f"{category}/{split}/{i:03d}" for i in range(n)]
 
 
 def all_instances() -> list[str]:
-    return [i for c in CATEGORIES for s in SPLITS for i in list_instances(c, s)]
+    """Every committed (generated) instance of every family."""
+    return [i for c in categories() for s in SPLITS for i in list_instances(c, s)]
 
 
 def instance_seed(instance_id: str) -> int:
@@ -91,10 +177,13 @@ def instance_seed(instance_id: str) -> int:
 
 
 def instance_params(instance_id: str) -> Any:
-    """The parameters dataclass of an instance (deterministic in the id)."""
+    """The parameters dataclass of an instance (deterministic in the id; a registered
+    instance: its source's ``params``)."""
     category, split, index = parse_instance_id(instance_id)
+    if instance_id in _SOURCES:
+        return _SOURCES[instance_id].params
     rng = np.random.default_rng(instance_seed(instance_id))
-    return FAMILIES[category].sample(split, index, rng)
+    return family_model(category).sample(split, index, rng)
 
 
 def model_name(instance_id: str) -> str:
@@ -102,13 +191,24 @@ def model_name(instance_id: str) -> str:
 
 
 def instance_model(instance_id: str, name: str | None = None) -> ModelSpec:
+    """The procedural model description of a generated instance."""
     category, _, _ = parse_instance_id(instance_id)
-    return FAMILIES[category].build_model(instance_params(instance_id),
-                                          name or model_name(instance_id))
+    if instance_id in _SOURCES:
+        raise ValueError(f"instance {instance_id!r} is registered from an InstanceSource; it "
+                         f"has no procedural model")
+    return family_model(category).build_model(instance_params(instance_id),
+                                              name or model_name(instance_id))
 
 
 def instance_sdf(instance_id: str, name: str | None = None) -> str:
-    """SDFormat text of an instance (model name defaults to the id with '_')."""
+    """SDFormat text of an instance (model name defaults to the id with '_'); a
+    registered instance: its source's ``model_text``."""
+    source = _SOURCES.get(instance_id)
+    if source is not None:
+        parse_instance_id(instance_id)
+        if source.model_text is None:
+            raise ValueError(f"instance {instance_id!r}: its InstanceSource has no model_text")
+        return source.model_text(name or model_name(instance_id))
     return instance_model(instance_id, name).to_sdf()
 
 
@@ -118,8 +218,29 @@ def geometry_hash(instance_id: str) -> str:
 
 
 def joint_targets(instance_id: str) -> tuple[float, float]:
+    return instance_source(instance_id).joint_targets
+
+
+def instance_source(instance_id: str) -> InstanceSource:
+    """How ``add_object`` makes the instance: its registered source, or one built from the
+    family's generator (the SDF text of ``instance_sdf``)."""
     category, _, _ = parse_instance_id(instance_id)
-    return FAMILIES[category].joint_targets(instance_params(instance_id))
+    if instance_id in _SOURCES:
+        return _SOURCES[instance_id]
+    family = family_model(category)
+    params = instance_params(instance_id)
+
+    def add_model(parser: Parser, name: str) -> ModelInstanceIndex:
+        (instance,) = parser.AddModelsFromString(family.build_model(params, name).to_sdf(),
+                                                 "sdf")
+        return instance
+
+    return InstanceSource(add_model=add_model, joint_name=family.joint_name,
+                          functional_links=tuple(family.functional_links),
+                          joint_targets=tuple(family.joint_targets(params)),
+                          base_link=family.base_link, grasp_frame=family.grasp_frame,
+                          floating=family.floating, params=params,
+                          model_text=lambda name: family.build_model(params, name).to_sdf())
 
 
 def planar_coordinates(X_WF: RigidTransform, X_WO: RigidTransform) -> tuple[np.ndarray, float]:
@@ -139,15 +260,15 @@ def planar_coordinates(X_WF: RigidTransform, X_WO: RigidTransform) -> tuple[np.n
 class ObjectHandle:
     """Handles on one object added to a plant.
 
-    ``joint``: the functional revolute joint; ``grasp_frame``: the frame on the
-    functional part at its handle/functional point; ``X_WO``: the pose it was added
+    ``joint``: the functional joint (revolute or prismatic, one dof); ``grasp_frame``:
+    the frame on the functional part at its handle/functional point; ``X_WO``: the pose it was added
     at (for the free bucket: its default pose; ``rest_height`` is X_WO's z).
     """
 
     instance_id: str
     category: str
     model_instance: ModelInstanceIndex
-    joint: RevoluteJoint
+    joint: Joint
     functional_bodies: list[Body]
     base_body: Body
     q_start: float
@@ -189,6 +310,20 @@ class ObjectHandle:
         self.base_joint.set_translational_velocity(plant_context, np.zeros(2))
         self.base_joint.set_angular_velocity(plant_context, 0.0)
 
+    def joint_position(self, plant_context) -> float:
+        """The functional joint's coordinate (angle or translation) in a context."""
+        return float(self.joint.GetOnePosition(plant_context))
+
+    def set_joint_position(self, plant_context, q: float, v: float = 0.0) -> None:
+        """Set the functional joint's coordinate and rate (revolute or prismatic)."""
+        plant = self.base_body.GetParentPlant()
+        positions = plant.GetPositions(plant_context)
+        positions[self.joint.position_start()] = q
+        plant.SetPositions(plant_context, positions)
+        velocities = plant.GetVelocities(plant_context)
+        velocities[self.joint.velocity_start()] = v
+        plant.SetVelocities(plant_context, velocities)
+
     @property
     def bodies(self) -> list[Body]:
         plant = self.base_body.GetParentPlant()
@@ -216,8 +351,7 @@ def add_object(plant: MultibodyPlant, instance_id: str, X_WO: RigidTransform | N
     if base not in ("weld", "planar"):
         raise ValueError(f"base must be 'weld' or 'planar', got {base!r}")
     category, _, _ = parse_instance_id(instance_id)
-    family = FAMILIES[category]
-    params = instance_params(instance_id)
+    source = instance_source(instance_id)
     if name is not None and plant.HasModelInstanceNamed(name):
         raise ValueError(f"name {name!r} is already a model instance of this plant")
     base_name = name or model_name(instance_id)
@@ -225,12 +359,11 @@ def add_object(plant: MultibodyPlant, instance_id: str, X_WO: RigidTransform | N
     while plant.HasModelInstanceNamed(unique):
         k += 1
         unique = f"{base_name}_{k}"
-    sdf_text = family.build_model(params, unique).to_sdf()
-    (instance,) = Parser(plant).AddModelsFromString(sdf_text, "sdf")
+    instance = source.add_model(Parser(plant), unique)
     X_WO = RigidTransform() if X_WO is None else X_WO
-    base_body = plant.GetBodyByName(family.base_link, instance)
+    base_body = plant.GetBodyByName(source.base_link, instance)
     base_joint = None
-    if family.floating:
+    if source.floating:
         plant.SetDefaultFloatingBaseBodyPose(base_body, X_WO)
     elif base == "planar":
         F = plant.AddFrame(FixedOffsetFrame(f"{unique}_base_plane", plant.world_frame(),
@@ -240,18 +373,21 @@ def add_object(plant: MultibodyPlant, instance_id: str, X_WO: RigidTransform | N
         base_joint.set_default_pose(*planar_coordinates(F.GetFixedPoseInBodyFrame(), X_WO))
     else:
         plant.WeldFrames(plant.world_frame(), base_body.body_frame(), X_WO)
-    joint = plant.GetJointByName(family.joint_name, instance)
-    q_start, q_goal = family.joint_targets(params)
-    joint.set_default_angle(q_start)
-    functional = [plant.GetBodyByName(n, instance) for n in family.functional_links]
+    joint = plant.GetJointByName(source.joint_name, instance)
+    if joint.num_positions() != 1:
+        raise ValueError(f"{instance_id}: functional joint {source.joint_name!r} must have one "
+                         f"dof, has {joint.num_positions()}")
+    q_start, q_goal = source.joint_targets
+    joint.set_default_positions([q_start])
+    functional = [plant.GetBodyByName(n, instance) for n in source.functional_links]
     if scene_graph is not None:
         rest = [plant.get_body(b) for b in plant.GetBodyIndices(instance)
-                if plant.get_body(b).name() not in family.functional_links]
+                if plant.get_body(b).name() not in source.functional_links]
         label_bodies(scene_graph, plant, functional, FUNCTIONAL)
         label_bodies(scene_graph, plant, rest, OBJECT)
     return ObjectHandle(instance_id=instance_id, category=category, model_instance=instance,
                         joint=joint, functional_bodies=functional, base_body=base_body,
                         q_start=q_start, q_goal=q_goal,
-                        grasp_frame=plant.GetFrameByName(family.grasp_frame, instance),
-                        X_WO=X_WO, floating=family.floating, params=params,
+                        grasp_frame=plant.GetFrameByName(source.grasp_frame, instance),
+                        X_WO=X_WO, floating=source.floating, params=source.params,
                         base_joint=base_joint)

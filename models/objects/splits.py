@@ -13,12 +13,13 @@ from importlib import resources
 from pathlib import Path
 
 from dart_drake.models.objects.registry import (
-    COUNTS,
-    FAMILIES,
     all_instances,
+    categories,
+    family_model,
     geometry_hash,
     instance_params,
     parse_instance_id,
+    split_counts,
 )
 
 SPLITS_FILE = "splits.json"
@@ -30,7 +31,7 @@ def unseen_feature(instance_id: str) -> str | None:
     category, split, index = parse_instance_id(instance_id)
     if split == "seen":
         return None
-    features = FAMILIES[category].unseen_features
+    features = family_model(category).unseen_features
     return features[index % len(features)]
 
 
@@ -40,12 +41,13 @@ def compute_splits() -> dict:
         category = parse_instance_id(iid)[0]
         instances[iid] = {
             "sha256": geometry_hash(iid),
-            "in_seen_region": bool(FAMILIES[category].in_seen_region(instance_params(iid))),
+            "in_seen_region": bool(family_model(category).in_seen_region(instance_params(iid))),
             "unseen_feature": unseen_feature(iid),
         }
     return {"version": VERSION,
             "hash": "sha256 of the instance's SDFormat text (primitive geometry only)",
-            "counts": {c: {"seen": n[0], "unseen": n[1]} for c, n in COUNTS.items()},
+            "counts": {c: {"seen": split_counts(c)[0], "unseen": split_counts(c)[1]}
+                       for c in categories()},
             "instances": instances}
 
 

@@ -10,6 +10,7 @@ import dart_drake.envs as envs
 from dart_drake.envs import DartEnv, env_id
 from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.diagram import ltl_vocabulary
+from dart_drake.families import family_names
 from dart_drake.ltl import parse, tokens
 from dart_drake.systems.observation import PROPRIOCEPTION_SIZE
 
@@ -30,7 +31,7 @@ def _actions(n: int, seed: int = 0) -> list[np.ndarray]:
 
 
 def test_every_family_is_registered():
-    for family in envs.FAMILY_ENV_NAMES:
+    for family in family_names():
         spec = gym.spec(env_id(family))
         assert spec.entry_point == envs.ENTRY_POINT
         assert spec.kwargs["family"] == family

@@ -169,7 +169,7 @@ def test_a_successful_oracle_episode_earns_the_near_stage_rewards(family):
     # The scripted oracle solves every family; its grasp must take the dense reward past
     # stage 1 (palm near the handle), or the contact/progress terms would be unreachable
     # for the grasps that work in this simulation (docs/tasks.md, "Stage distance").
-    from dart_drake.oracle_episode import run_env_episode
+    from dart_drake.oracle.episode import run_env_episode
 
     env = DartEnv(family=family, instances=[f"{family}/seen/000"])
     stages, labels, contact = set(), set(), [0.0]

@@ -5,10 +5,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import dart_drake.envs as envs
+import dart_drake.envs  # noqa: F401  (registers the envs)
 from dart_drake.envs import DartEnv, env_id
+from dart_drake.families import family_names
 
-FAMILIES = sorted(envs.FAMILY_ENV_NAMES)
+FAMILIES = sorted(family_names())
 
 
 @pytest.mark.parametrize("family", FAMILIES)

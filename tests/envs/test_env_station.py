@@ -8,9 +8,9 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import Simulator
 
-from dart_drake.envs.family_config import FAMILY_VIEWS, family_view
 from dart_drake.envs.station import build_env_station, object_pose, set_object_pose
-from dart_drake.models.objects.poses import NOMINAL_POSE, POSE_NOISE, sample_object_pose
+from dart_drake.families import family_names, get_family
+from dart_drake.models.objects.poses import nominal_pose, pose_noise, sample_object_pose
 from dart_drake.models.objects.registry import instance_model, joint_targets, list_instances
 from dart_drake.systems.scenario import Scenario
 from dart_drake.systems.station import build_station
@@ -160,16 +160,16 @@ def _corners(lo, hi) -> np.ndarray:
                      for z in (lo[2], hi[2])])
 
 
-@pytest.mark.parametrize("family", sorted(FAMILY_VIEWS))
+@pytest.mark.parametrize("family", sorted(family_names()))
 def test_crop_box_contains_the_object_under_the_pose_noise(family):
-    view = family_view(family)
+    view = get_family(family).view
     boxes = []
     for iid in list_instances(family, "seen") + list_instances(family, "unseen"):
         q0, q1 = joint_targets(iid)
         boxes.append(instance_model(iid).bounding_box((q0, 0.5 * (q0 + q1), q1)))
     corners = np.concatenate([_corners(lo, hi) for lo, hi in boxes])
-    noise = POSE_NOISE[family]
-    nominal = NOMINAL_POSE[family].translation()
+    noise = pose_noise(family)
+    nominal = nominal_pose(family).translation()
     extremes = [RigidTransform(RollPitchYaw(0, 0, yaw), nominal + [dx, dy, 0])
                 for dx in (noise.xy_low, noise.xy_high) for dy in (noise.xy_low, noise.xy_high)
                 for yaw in np.linspace(-noise.yaw, noise.yaw, 9)]

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from dart_drake.eval.golden import compare_golden, record_golden
-from dart_drake.models.objects.registry import CATEGORIES
+from dart_drake.families import family_names
 
 GOLDEN = Path(__file__).resolve().parents[1] / "data" / "golden"
 
 
-@pytest.mark.parametrize("family", [f for f in CATEGORIES if (GOLDEN / f"{f}.npz").exists()])
+@pytest.mark.parametrize("family", [f for f in family_names() if (GOLDEN / f"{f}.npz").exists()])
 def test_env_reproduces_the_golden_episode(family):
     expected = dict(np.load(GOLDEN / f"{family}.npz"))
     actual = record_golden(family)
@@ -21,7 +21,7 @@ def test_env_reproduces_the_golden_episode(family):
 
 
 def test_every_family_has_a_golden_episode():
-    assert sorted(p.stem for p in GOLDEN.glob("*.npz")) == sorted(CATEGORIES)
+    assert sorted(p.stem for p in GOLDEN.glob("*.npz")) == sorted(family_names())
 
 
 def test_compare_golden_names_the_changed_key_and_step():

@@ -7,10 +7,9 @@ from pathlib import Path
 
 import pytest
 
+from dart_drake.families import family_names, get_family
 from dart_drake.ltl import (
     FALSE,
-    FAMILIES,
-    FAMILY_PROPOSITIONS,
     INSTRUCTION_SETS,
     TRUE,
     family_propositions,
@@ -23,6 +22,8 @@ from dart_drake.ltl import (
     to_dfa,
 )
 from dart_drake.ltl.tasks import TEMPLATES
+
+FAMILIES = family_names()
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "ltl.md"
 EXPECTED = {
@@ -37,7 +38,7 @@ EXPECTED = {
 
 
 def test_proposition_table() -> None:
-    assert {k: tuple(v) for k, v in FAMILY_PROPOSITIONS.items()} == EXPECTED
+    assert {k: tuple(get_family(k).propositions) for k in EXPECTED} == EXPECTED
     assert family_propositions("toilet") == frozenset(EXPECTED["toilet"]) | {
         "arm_contact", "hand_released"}
     with pytest.raises(ValueError, match="family"):
@@ -66,7 +67,7 @@ def test_instruction_sets(family: str, name: str) -> None:
     formulas = instruction_formulas(family, name)
     assert len(texts) >= 5 and len(set(formulas)) == len(formulas)
     allowed = family_propositions(family)
-    success = FAMILY_PROPOSITIONS[family].success
+    success = get_family(family).propositions.success
     for text, f in zip(texts, formulas, strict=True):
         assert parse(str(f)) == f and parse(text) == f
         assert is_co_safe(f), text

@@ -16,18 +16,18 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
+from dart_drake.families import family_names
 from dart_drake.models.objects import poses
 from dart_drake.models.objects.registry import (
-    CATEGORIES,
-    COUNTS,
-    FAMILIES,
     add_object,
     all_instances,
+    family_model,
     geometry_hash,
     instance_params,
     instance_sdf,
     list_instances,
     parse_instance_id,
+    split_counts,
 )
 from dart_drake.models.objects.splits import compute_splits, load_splits
 
@@ -36,11 +36,11 @@ DEXART_MIN = {"toilet": (17, 11), "faucet": (11, 7), "laptop": (11, 6), "bucket"
 
 
 def test_counts_and_ids():
-    assert set(CATEGORIES) == set(DEXART_MIN)
+    assert set(family_names()) == set(DEXART_MIN)
     for category, (n_seen, n_unseen) in DEXART_MIN.items():
         seen, unseen = list_instances(category, "seen"), list_instances(category, "unseen")
         assert len(seen) >= n_seen and len(unseen) >= n_unseen
-        assert (len(seen), len(unseen)) == COUNTS[category]
+        assert (len(seen), len(unseen)) == split_counts(category)
         assert seen[7] == f"{category}/seen/007"
         assert len(set(seen + unseen)) == len(seen) + len(unseen)
     assert parse_instance_id("laptop/unseen/123") == ("laptop", "unseen", 123)
@@ -61,7 +61,8 @@ def test_params_deterministic_in_process_and_across_processes():
                          check=True, env=dict(os.environ, PYTHONHASHSEED="12345"))
     assert out.stdout.split() == [geometry_hash(i) for i in ids]
     # different ids give different shapes
-    assert len({geometry_hash(i) for i in list_instances("laptop", "seen")}) == COUNTS["laptop"][0]
+    hashes = {geometry_hash(i) for i in list_instances("laptop", "seen")}
+    assert len(hashes) == split_counts("laptop")[0]
 
 
 def test_committed_hashes_match_generation():
@@ -80,7 +81,7 @@ def test_committed_hashes_match_generation():
 
 
 def test_seen_inside_and_unseen_outside_the_seen_region():
-    for category, family in FAMILIES.items():
+    for category, family in ((c, family_model(c)) for c in family_names()):
         features = set()
         for iid in list_instances(category, "seen"):
             assert family.in_seen_region(instance_params(iid)), iid
@@ -94,9 +95,9 @@ def test_seen_inside_and_unseen_outside_the_seen_region():
             assert family.in_seen_region(family.sample("seen", k, rng))
 
 
-@pytest.mark.parametrize("category", CATEGORIES)
+@pytest.mark.parametrize("category", family_names())
 def test_out_of_range_params_name_the_parameter(category):
-    family = FAMILIES[category]
+    family = family_model(category)
     params = instance_params(f"{category}/seen/000")
     ranges = __import__(family.build_model.__module__, fromlist=["RANGES"]).RANGES
     for name, (lo, hi) in ranges.items():
@@ -110,14 +111,14 @@ def test_out_of_range_params_name_the_parameter(category):
 
 
 def test_sdf_is_valid_xml_with_one_passive_revolute_joint():
-    for category in CATEGORIES:
+    for category in family_names():
         root = ET.fromstring(instance_sdf(f"{category}/unseen/001"))
         joints = root.findall("./model/joint")
         assert len(joints) == 1 and joints[0].get("type") == "revolute"
         assert root.find("./model/frame[@name='grasp_point']") is not None
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.004), builder)
-    for k, category in enumerate(CATEGORIES):
+    for k, category in enumerate(family_names()):
         add_object(plant, f"{category}/seen/000", RigidTransform([k * 1.0, 0, 0]))
     plant.Finalize()
     assert plant.num_actuators() == 0  # objects are passive
@@ -126,7 +127,7 @@ def test_sdf_is_valid_xml_with_one_passive_revolute_joint():
 
 def test_functional_part_has_no_gravity_torque():
     """Mass-balanced functional links: gravity exerts no torque on the joint."""
-    for category in CATEGORIES:
+    for category in family_names():
         builder = DiagramBuilder()
         plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.004), builder)
         h = add_object(plant, f"{category}/seen/001", RigidTransform())
@@ -140,9 +141,9 @@ def test_functional_part_has_no_gravity_torque():
 
 def test_pose_sampler_ranges():
     rng = np.random.default_rng(1)
-    for category in CATEGORIES:
-        noise = poses.POSE_NOISE[category]
-        nominal = poses.NOMINAL_POSE[category].translation()
+    for category in family_names():
+        noise = poses.pose_noise(category)
+        nominal = poses.nominal_pose(category).translation()
         samples = [poses.sample_object_pose(category, rng) for _ in range(400)]
         d = np.array([X.translation() - nominal for X in samples])
         yaw = np.array([np.arctan2(X.rotation().matrix()[1, 0], X.rotation().matrix()[0, 0])
@@ -152,6 +153,6 @@ def test_pose_sampler_ranges():
         assert np.all(np.abs(yaw) <= noise.yaw + 1e-12)
         span = noise.xy_high - noise.xy_low
         assert np.ptp(d[:, 0]) > 0.9 * span and np.ptp(yaw) >= 0.9 * 2 * noise.yaw
-    assert poses.POSE_NOISE["toilet"].xy_high == 0.2
-    assert poses.POSE_NOISE["faucet"].xy_low == 0.0
-    assert poses.POSE_NOISE["bucket"].yaw == 0.0
+    assert poses.pose_noise("toilet").xy_high == 0.2
+    assert poses.pose_noise("faucet").xy_low == 0.0
+    assert poses.pose_noise("bucket").yaw == 0.0

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dart_drake.families import family_names
 from dart_drake.models.objects.preview import build_preview_scene
-from dart_drake.models.objects.registry import CATEGORIES
 from dart_drake.systems.labels import FUNCTIONAL, OBJECT
 
 W, H = 160, 120
@@ -30,7 +30,7 @@ def _project(scene, p_W: np.ndarray) -> tuple[int, int]:
 
 
 @pytest.mark.parametrize("split", ["seen", "unseen"])
-@pytest.mark.parametrize("category", CATEGORIES)
+@pytest.mark.parametrize("category", family_names())
 def test_label_image_has_functional_and_object_labels(category, split):
     scene = build_preview_scene(f"{category}/{split}/000", W, H, FOV_Y)
     h = scene.handle

@@ -7,11 +7,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from dart_drake.envs.station import build_env_station, set_object_pose
-from dart_drake.models.objects.poses import NOMINAL_POSE
+from dart_drake.families import family_names, get_family
+from dart_drake.models.objects.poses import nominal_pose
 from dart_drake.models.robot import PALM_CENTER_P
 from dart_drake.systems.command import MAX_LINEAR
 from dart_drake.systems.rewards import (
-    FAMILY_REWARDS,
     TERM_NAMES,
     RewardConfig,
     RewardInputs,
@@ -38,40 +38,40 @@ def _nonzero(terms: dict) -> dict:
 
 
 def test_every_family_has_a_reward_and_all_terms_are_reported():
-    assert set(FAMILY_REWARDS) == {"toilet", "laptop", "faucet", "bucket", "trashcan", "box",
+    assert set(family_names()) == {"toilet", "laptop", "faucet", "bucket", "trashcan", "box",
                                    "dispenser"}
-    terms = dense_reward_terms(FAMILY_REWARDS["laptop"], _x())
+    terms = dense_reward_terms(get_family("laptop").reward, _x())
     assert tuple(terms) == TERM_NAMES
 
 
 def test_stage1_reach_and_penalties_laptop():
     qvel = np.zeros(30)
     qvel[:3] = [2.0, -0.5, 0.3]  # clip(2) = 1
-    t = dense_reward_terms(FAMILY_REWARDS["laptop"], _x(palm_distance=0.35, robot_qvel=qvel,
+    t = dense_reward_terms(get_family("laptop").reward, _x(palm_distance=0.35, robot_qvel=qvel,
                                                         cartesian_error=0.01))
     assert t["reach"] == pytest.approx(-0.035)
     assert t["action_penalty"] == pytest.approx(-0.01 * 0.01 * (1 + 0.25 + 0.09))
     assert t["controller_penalty"] == pytest.approx(-0.01 * 1e3 * 1e-4)
     assert set(_nonzero(t)) == {"reach", "action_penalty", "controller_penalty"}
     # the reach term saturates at 0.5 m
-    far = dense_reward_terms(FAMILY_REWARDS["laptop"], _x(palm_distance=3.0))
+    far = dense_reward_terms(get_family("laptop").reward, _x(palm_distance=3.0))
     assert far["reach"] == pytest.approx(-0.05)
 
 
 def test_firm_contact_rules_per_family():
     two_no_palm = _x(palm_distance=0.1, fingers_on_functional=2, palm_on_functional=False)
-    assert stage(FAMILY_REWARDS["laptop"], two_no_palm) == 2  # laptop needs the palm
-    assert stage(FAMILY_REWARDS["box"], two_no_palm) == 2
-    assert stage(FAMILY_REWARDS["faucet"], two_no_palm) == 2
-    assert stage(FAMILY_REWARDS["toilet"], two_no_palm) == 3  # toilet: two fingers suffice
-    assert stage(FAMILY_REWARDS["trashcan"], two_no_palm) == 3
+    assert stage(get_family("laptop").reward, two_no_palm) == 2  # laptop needs the palm
+    assert stage(get_family("box").reward, two_no_palm) == 2
+    assert stage(get_family("faucet").reward, two_no_palm) == 2
+    assert stage(get_family("toilet").reward, two_no_palm) == 3  # toilet: two fingers suffice
+    assert stage(get_family("trashcan").reward, two_no_palm) == 3
     with_palm = _x(palm_distance=0.1, fingers_on_functional=2, palm_on_functional=True)
-    assert stage(FAMILY_REWARDS["laptop"], with_palm) == 3
-    bucket = FAMILY_REWARDS["bucket"]
+    assert stage(get_family("laptop").reward, with_palm) == 3
+    bucket = get_family("bucket").reward
     assert stage(bucket, _x(palm_distance=0.1, fingers_on_functional=2, progress=0.8)) == 2
     assert stage(bucket, _x(palm_distance=0.1, fingers_on_functional=3, progress=0.4)) == 2
     assert stage(bucket, _x(palm_distance=0.1, fingers_on_functional=3, progress=0.6)) == 3
-    assert stage(FAMILY_REWARDS["laptop"], _x(palm_distance=0.21, fingers_on_functional=5,
+    assert stage(get_family("laptop").reward, _x(palm_distance=0.21, fingers_on_functional=5,
                                               palm_on_functional=True)) == 1
 
 
@@ -79,11 +79,11 @@ def test_stage3_progress_early_success_and_arm_contact_laptop():
     x = _x(palm_distance=0.05, fingers_on_functional=3, palm_on_functional=True,
            progress=0.97, progress_raw=0.97, success=True,
            arm_links_on_object=1, step=100)
-    t = _nonzero(dense_reward_terms(FAMILY_REWARDS["laptop"], x))
+    t = _nonzero(dense_reward_terms(get_family("laptop").reward, x))
     assert t == pytest.approx({"contact": 0.2, "arm_contact": -0.1, "progress": 0.97,
                                "early_success": 150 * 1.2 * 0.97})
     # paid once: a later step of the same episode does not collect it again
-    later = _nonzero(dense_reward_terms(FAMILY_REWARDS["laptop"], _x(
+    later = _nonzero(dense_reward_terms(get_family("laptop").reward, _x(
         **{**x.__dict__, "step": 101, "early_success_paid": True})))
     assert "early_success" not in later and later["progress"] == pytest.approx(0.97)
 
@@ -92,16 +92,16 @@ def test_arm_contact_counts_links_except_for_the_bucket():
     # DexArt: −0.1 per arm link touching the object; its bucket: −0.1 if any does
     x = _x(palm_distance=0.05, arm_links_on_object=3)
     for family in ("laptop", "faucet", "toilet", "box", "trashcan", "dispenser"):
-        assert dense_reward_terms(FAMILY_REWARDS[family], x)["arm_contact"] == pytest.approx(
+        assert dense_reward_terms(get_family(family).reward, x)["arm_contact"] == pytest.approx(
             -0.3), family
     bucket = _x(palm_distance=0.05, arm_links_on_object=3)
-    assert dense_reward_terms(FAMILY_REWARDS["bucket"], bucket)["arm_contact"] == pytest.approx(
+    assert dense_reward_terms(get_family("bucket").reward, bucket)["arm_contact"] == pytest.approx(
         -0.1)
 
 
 def test_stage_distance_is_0_2_m_for_every_family():
     # DexArt's laptop/faucet/bucket value; its toilet's 0.1 m is not used (docs/tasks.md)
-    for family, spec in FAMILY_REWARDS.items():
+    for family, spec in ((f, get_family(f).reward) for f in family_names()):
         assert stage(spec, _x(palm_distance=0.19)) == 2, family
         assert stage(spec, _x(palm_distance=0.21)) == 1, family
 
@@ -109,10 +109,10 @@ def test_stage_distance_is_0_2_m_for_every_family():
 def test_stage2_contact_and_negative_progress_toilet():
     x = _x(palm_distance=0.1, fingers_on_functional=1, progress_raw=-0.2,
            arm_links_on_object=1)
-    t = _nonzero(dense_reward_terms(FAMILY_REWARDS["toilet"], x))
+    t = _nonzero(dense_reward_terms(get_family("toilet").reward, x))
     assert t == pytest.approx({"arm_contact": -0.1, "negative_progress": -0.1})
     # faucets have no negative-progress term
-    assert "negative_progress" not in _nonzero(dense_reward_terms(FAMILY_REWARDS["faucet"], x))
+    assert "negative_progress" not in _nonzero(dense_reward_terms(get_family("faucet").reward, x))
 
 
 def test_penalty_scales_per_family():
@@ -120,7 +120,7 @@ def test_penalty_scales_per_family():
     expected = {"laptop": 0.01, "box": 0.01, "faucet": 0.01, "dispenser": 0.01,
                 "toilet": 0.005, "trashcan": 0.005, "bucket": 0.1}
     for family, c in expected.items():
-        t = dense_reward_terms(FAMILY_REWARDS[family], _x(robot_qvel=qvel, cartesian_error=0.02))
+        t = dense_reward_terms(get_family(family).reward, _x(robot_qvel=qvel, cartesian_error=0.02))
         assert t["action_penalty"] == pytest.approx(-c * 0.01 * 30 * 0.25), family
         assert t["controller_penalty"] == pytest.approx(-c * 1e3 * 0.02**2), family
 
@@ -128,13 +128,13 @@ def test_penalty_scales_per_family():
 def test_faucet_progress_is_the_turned_angle():
     x = _x(palm_distance=0.1, fingers_on_functional=2, palm_on_functional=True, progress=1.6,
            success=True, step=200)
-    t = dense_reward_terms(FAMILY_REWARDS["faucet"], x)
+    t = dense_reward_terms(get_family("faucet").reward, x)
     assert t["progress"] == pytest.approx(1.6)
     assert t["early_success"] == pytest.approx(50 * 1.2 * 1.6)
 
 
 def test_bucket_terms_by_stage():
-    spec = FAMILY_REWARDS["bucket"]
+    spec = get_family("bucket").reward
     s1 = _nonzero(dense_reward_terms(spec, _x(palm_distance=0.4, palm_normal_z=-1.0,
                                                hand_parts_on_rest=3)))
     assert s1 == pytest.approx({"reach": -0.04})  # DexArt overwrites with the reach term
@@ -157,12 +157,12 @@ def test_bucket_terms_by_stage():
 
 def test_mpr_term_is_clipped_and_off_by_default():
     x = _x(mpo_distance=0.05)
-    assert dense_reward_terms(FAMILY_REWARDS["laptop"], x)["mpr"] == 0.0
+    assert dense_reward_terms(get_family("laptop").reward, x)["mpr"] == 0.0
     on = RewardConfig(mpr_weight=0.5, mpr_max=10.0)
-    assert dense_reward_terms(FAMILY_REWARDS["laptop"], x, on)["mpr"] == pytest.approx(5.0)
+    assert dense_reward_terms(get_family("laptop").reward, x, on)["mpr"] == pytest.approx(5.0)
     x = _x(mpo_distance=0.4)
-    assert dense_reward_terms(FAMILY_REWARDS["laptop"], x, on)["mpr"] == pytest.approx(1.25)
-    assert dense_reward_terms(FAMILY_REWARDS["laptop"], _x(), on)["mpr"] == 0.0  # no MPO
+    assert dense_reward_terms(get_family("laptop").reward, x, on)["mpr"] == pytest.approx(1.25)
+    assert dense_reward_terms(get_family("laptop").reward, _x(), on)["mpr"] == 0.0  # no MPO
 
 
 @pytest.mark.parametrize("field,value", [("mpr_weight", -1.0), ("mpr_max", 0.0),
@@ -216,7 +216,7 @@ def _reward_diagram(task_wrapper=None, config=None, joint_fraction=0.0, X_WBase=
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
     pc = plant.GetMyMutableContextFromRoot(ctx)
-    set_object_pose(station, pc, NOMINAL_POSE["laptop"])
+    set_object_pose(station, pc, nominal_pose("laptop"))
     obj = station.obj
     obj.joint.set_angle(pc, obj.q_start + joint_fraction * (obj.q_goal - obj.q_start))
     diagram.GetInputPort("arm").FixValue(ctx, plant.GetPositionsAndVelocities(pc, robot.arm))

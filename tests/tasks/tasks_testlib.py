@@ -19,8 +19,8 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, Multibod
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.framework import DiagramBuilder
 
+from dart_drake.families import get_family
 from dart_drake.models.objects.registry import ObjectHandle, add_object
-from dart_drake.tasks import TASKS
 from dart_drake.tasks.base import FINGERS, ArticulatedTask
 
 RADIUS = 0.005
@@ -92,8 +92,9 @@ def make_scene(instance_id: str, X_WO: RigidTransform | None = None,
     diagram = builder.Build()
     root_context = diagram.CreateDefaultContext()
     context = plant.GetMyMutableContextFromRoot(root_context)
-    task = TASKS[obj.category](plant, obj, palm, {f: [b] for f, b in fingers.items()}, arm,
-                               hand_bodies=[palm, wrist, *fingers.values()])
+    task = get_family(obj.category).task_cls(
+        plant, obj, palm, {f: [b] for f, b in fingers.items()}, arm,
+        hand_bodies=[palm, wrist, *fingers.values()])
     scene = Scene(plant, context, obj, task, palm, fingers, arm, wrist)
     scene.diagram, scene.root_context = diagram, root_context
     scene.park_all()

@@ -7,15 +7,15 @@ import pytest
 from pydrake.math import RigidTransform
 from tasks_testlib import make_scene
 
-from dart_drake.models.objects.registry import CATEGORIES
-from dart_drake.tasks import TASKS, make_task
+from dart_drake.families import all_families, family_names, get_family
+from dart_drake.tasks import make_task
 from dart_drake.tasks.base import FINGERS
 
 SECTIONS = ("Task Description", "Randomizations", "Success", "Propositions")
 
 
 @pytest.mark.parametrize("split", ["seen", "unseen"])
-@pytest.mark.parametrize("category", CATEGORIES)
+@pytest.mark.parametrize("category", family_names())
 def test_success_false_at_start_true_at_goal(category, split):
     scene = make_scene(f"{category}/{split}/001")
     task, h, ctx = scene.task, scene.obj, scene.context
@@ -72,14 +72,14 @@ def test_thresholds():
 
 
 def test_docstrings_and_constructor_checks():
-    for category, cls in TASKS.items():
+    for category, cls in ((s.name, s.task_cls) for s in all_families()):
         assert cls.family == category
         for section in SECTIONS:
             assert f"**{section}:**" in cls.__doc__, (category, section)
     scene = make_scene("laptop/seen/000")
     fingers = {f: [b] for f, b in scene.fingers.items()}
     with pytest.raises(ValueError, match="category"):
-        TASKS["toilet"](scene.plant, scene.obj, scene.palm, fingers, scene.arm)
+        get_family("toilet").task_cls(scene.plant, scene.obj, scene.palm, fingers, scene.arm)
     with pytest.raises(ValueError, match="finger_bodies"):
         make_task(scene.plant, scene.obj, scene.palm, {"ff": fingers["ff"]}, scene.arm)
     task = make_task(scene.plant, scene.obj, scene.palm, fingers, scene.arm,

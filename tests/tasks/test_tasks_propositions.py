@@ -7,8 +7,8 @@ import pytest
 from pydrake.math import RigidTransform
 from tasks_testlib import make_scene
 
-from dart_drake.ltl.task_propositions import FAMILY_PROPOSITIONS, family_propositions
-from dart_drake.models.objects.registry import CATEGORIES
+from dart_drake.families import family_names, get_family
+from dart_drake.ltl.task_propositions import family_propositions
 
 OFFSETS = {"palm": (0.0, 0.0, 0.0), "ff": (0.002, 0.0, 0.0), "mf": (-0.002, 0.0, 0.0),
            "rf": (0.0, 0.002, 0.0), "lf": (0.0, -0.002, 0.0), "th": (0.0, 0.0, 0.002)}
@@ -22,11 +22,11 @@ def _touch(scene, names):
         scene.place(body, p + np.array(OFFSETS[n]))
 
 
-@pytest.mark.parametrize("category", CATEGORIES)
+@pytest.mark.parametrize("category", family_names())
 def test_grasp_approach_release(category):
     scene = make_scene(f"{category}/seen/000")
     task, h = scene.task, scene.obj
-    approached, grasped, success = FAMILY_PROPOSITIONS[category]
+    approached, grasped, success = get_family(category).propositions
     assert task.propositions == family_propositions(category)
     # mid-range: the functional part is clear of the rest of the object
     scene.set_joint(h.q_start + 0.5 * (h.q_goal - h.q_start))
@@ -82,11 +82,10 @@ def test_grasp_approach_release(category):
 
 
 def test_approach_distance_is_the_reward_stage_distance():
-    from dart_drake.systems.rewards import FAMILY_REWARDS
 
-    for c in CATEGORIES:
+    for c in family_names():
         assert make_scene(f"{c}/seen/001").task.approach_distance == 0.2
-        assert FAMILY_REWARDS[c].stage_distance == 0.2
+        assert get_family(c).reward.stage_distance == 0.2
 
 
 def test_contact_with_the_base_is_object_but_not_functional():

@@ -1,4 +1,5 @@
-"""Per-family parameters of the scripted oracle: hand shapes and strokes.
+"""Parameters of the scripted oracle: hand shapes, the ``Stroke`` record and the stroke
+builders the family specs use (``FamilySpec.oracle_strokes``).
 
 Offsets and directions are in the object frame O (x to the back, away from the
 robot; y to the left; z up) with the part at its start angle; they turn with the
@@ -8,7 +9,6 @@ Palm orientation is given by the palm's inner normal and the finger direction.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -115,17 +115,16 @@ class Stroke:
             raise ValueError(f"end_progress must be in (0, 1], got {self.end_progress}")
 
 
-#: How fast the hand leans back (towards the robot) as a lid opens, per family: the
-#: toilet's long lid needs the most lean or the arm runs out of reach at the top.
-LID_LEAN: dict[str, float] = {"toilet": -0.8, "laptop": -0.5, "trashcan": -0.5, "box": -0.5}
-
-
-def lid_strokes(obj: ObjectHandle) -> tuple[Stroke, ...]:
+def lid_strokes(obj: ObjectHandle, lean: float = -0.5) -> tuple[Stroke, ...]:
     """Hook the front edge from below (hand pointing down, palm to the lid, fingers
-    hooked under the overhang), then lift it along its arc, the forearm leaning back."""
+    hooked under the overhang), then lift it along its arc, the forearm leaning back.
+
+    ``lean``: how fast the hand leans back (towards the robot) as the lid opens (the
+    stroke's ``follow``); a family spec sets it (the toilet's long lid needs the most
+    lean, -0.8, or the arm runs out of reach at the top; -0.5 for the others)."""
     hook = Stroke(anchor="front_bottom", palm_offset=(-0.034, 0.0, 0.113),
                   offset_gap=(1.0, 0.0, 0.0), normal=(1.0, 0.0, 0.0), fingers=(0.0, 0.0, -1.0),
-                  follow=LID_LEAN[obj.category], tilt=-0.3, pre_offset=(-0.06, 0.0, 0.0),
+                  follow=lean, tilt=-0.3, pre_offset=(-0.06, 0.0, 0.0),
                   hand_pre="hook", hand_grasp="hook", lead=0.06, timeout=80)
     return (hook,)
 
@@ -165,7 +164,3 @@ def bucket_strokes(obj: ObjectHandle) -> tuple[Stroke, ...]:
                   end_progress=0.6, lift=(-0.12, 0.0, 0.33), grasp_steps=12, v_actuate=0.15)
     return (push, wrap)
 
-
-FAMILY_STROKES: dict[str, Callable[[ObjectHandle], tuple[Stroke, ...]]] = {
-    "toilet": lid_strokes, "laptop": lid_strokes, "trashcan": lid_strokes, "box": lid_strokes,
-    "faucet": turn_strokes, "dispenser": turn_strokes, "bucket": bucket_strokes}

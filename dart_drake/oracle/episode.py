@@ -25,7 +25,8 @@ from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from dart_drake.envs.family_config import HOME_PALM_HEIGHT, family_view
+from dart_drake.families import get_family
+from dart_drake.families.view import HOME_PALM_HEIGHT
 from dart_drake.models.objects.poses import sample_object_pose
 from dart_drake.models.objects.registry import parse_instance_id
 from dart_drake.models.robot import PALM_CENTER_P, arm_q_for_palm_height
@@ -53,7 +54,7 @@ def episode_scenario(instance_id: str, seed: int) -> Scenario:
     pose.translation = X_WO.translation()
     pose.rotation = Rotation(X_WO.rotation())
     scenario = Scenario(object_instance=instance_id, object_pose=pose, random_seed=int(seed))
-    height = family_view(category).start_palm_height
+    height = get_family(category).view.start_palm_height
     if abs(height - HOME_PALM_HEIGHT) > 1e-9:
         scenario.arm_q0 = list(arm_q_for_palm_height(height))
     return scenario

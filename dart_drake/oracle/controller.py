@@ -4,7 +4,7 @@
 It reads the true object state — the functional body's pose, the joint's axis,
 origin and angle, the part's geometry from its model description — and runs the
 same phase machine for every family, with per-family parameters
-(``dart_drake.oracle_params``)::
+(``dart_drake.oracle.params``)::
 
     pregrasp -> approach -> grasp -> actuate [-> lift] -> release -> (next stroke) -> hold
 
@@ -31,7 +31,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from dart_drake.models.objects.registry import ObjectHandle
 from dart_drake.models.robot import PALM_CENTER_P, Robot
 from dart_drake.models.ur10e import UR10E_POSITION_LOWER, UR10E_POSITION_UPPER
-from dart_drake.oracle_geometry import (
+from dart_drake.oracle.geometry import (
     front_gap,
     palm_rotation,
     part_boxes,
@@ -39,7 +39,7 @@ from dart_drake.oracle_geometry import (
     rotation_vector,
     upper_extent,
 )
-from dart_drake.oracle_params import FAMILY_STROKES, HAND_SHAPES, Stroke, hand_vector
+from dart_drake.oracle.params import HAND_SHAPES, Stroke, hand_vector
 from dart_drake.systems.command import MAX_ANGULAR, MAX_LINEAR
 
 ACTION_SIZE = 26
@@ -68,7 +68,11 @@ class Oracle:
                  strokes: tuple[Stroke, ...] | None = None, kp: float = 4.0,
                  kr: float = 3.0) -> None:
         self.plant, self.robot, self.obj = plant, robot, obj
-        self.strokes = FAMILY_STROKES[obj.category](obj) if strokes is None else strokes
+        if strokes is None:
+            from dart_drake.families import get_family
+
+            strokes = get_family(obj.category).oracle_strokes(obj)
+        self.strokes = strokes
         self.kp, self.kr = kp, kr
         joints = robot.hand.actuated_joints
         self._names = [j.name() for j in joints]

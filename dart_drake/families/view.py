@@ -1,7 +1,8 @@
-"""Per-family camera pose and point-cloud crop box of the environment.
+"""The family camera view: camera pose and point-cloud crop box of the environment
+(one ``FamilyView`` per family, in the family's spec: ``dart_drake/families/<family>.py``).
 
 Frames: the robot base is the world origin (the station default), objects stand about
-0.8 m in front of it along +x with their front facing the robot (``NOMINAL_POSE``).
+0.8 m in front of it along +x with their front facing the robot (``FamilySpec.nominal_xyz``).
 DexArt looks at its objects from the side at about 1 m; here the fixed 64×64
 camera (69.4° vertical field of view) sits to the robot's left (+y), a little in front
 of and above the object, and looks at the object's upper part, at a distance chosen so
@@ -11,8 +12,8 @@ fully in view only for the larger objects). The crop box (robot base frame) cont
 every committed instance of the family in every pose ``sample_object_pose`` can draw
 (open or closed) plus the space above it where the hand works; it cuts the arm's
 shoulder and the far floor.
-The numbers are in ``FAMILY_VIEWS``; docs/tasks.md tabulates them, and a test checks
-that the crop box contains every instance under the pose noise.
+The numbers are in each family's spec (``FamilySpec.view``); docs/tasks.md tabulates
+them, and a test checks that the crop box contains every instance under the pose noise.
 """
 
 from __future__ import annotations
@@ -67,30 +68,3 @@ class FamilyView:
     def X_WCamera(self):
         """Pose of the camera body (Drake camera convention, see ``look_at``)."""
         return look_at(self.eye, self.target)
-
-
-#: Crop boxes: nominal position ± (the family's largest instance's horizontal radius
-#: over closed/half/open joint angles + the largest pose offset), z from just above the
-#: floor to the tallest instance (open) plus room for the hand above it.
-FAMILY_VIEWS: dict[str, FamilyView] = {
-    "toilet": FamilyView((0.80, 0.00, 0.35), 115.0, 35.0, 1.15,
-                         (0.10, -0.90, 0.005), (1.70, 0.90, 1.50), start_palm_height=0.95),
-    "laptop": FamilyView((0.82, 0.00, 0.12), 115.0, 45.0, 0.75,
-                         (0.20, -0.60, 0.005), (1.40, 0.60, 0.90)),
-    "faucet": FamilyView((0.80, 0.03, 0.16), 115.0, 40.0, 0.48,
-                         (0.45, -0.35, 0.005), (1.25, 0.45, 0.85)),
-    "bucket": FamilyView((0.80, 0.00, 0.25), 115.0, 35.0, 0.90,
-                         (0.40, -0.45, 0.005), (1.20, 0.45, 1.30)),
-    "trashcan": FamilyView((0.80, 0.00, 0.40), 115.0, 35.0, 1.15,
-                           (0.10, -0.70, 0.005), (1.50, 0.70, 1.55), start_palm_height=0.85),
-    "box": FamilyView((0.80, 0.00, 0.22), 115.0, 38.0, 0.95,
-                      (0.10, -0.75, 0.005), (1.50, 0.75, 1.00)),
-    "dispenser": FamilyView((0.82, 0.03, 0.20), 115.0, 40.0, 0.50,
-                            (0.50, -0.20, 0.005), (1.10, 0.40, 0.85)),
-}
-
-
-def family_view(family: str) -> FamilyView:
-    if family not in FAMILY_VIEWS:
-        raise ValueError(f"family must be one of {list(FAMILY_VIEWS)}, got {family!r}")
-    return FAMILY_VIEWS[family]

@@ -7,17 +7,18 @@ and the env is reset with that seed.
 
 Backends: ``env`` steps ``dart_drake.envs.DartEnv`` (full observation pipeline, the
 numbers reflect the env); ``station`` steps the bare station + CommandSystem loop of
-:func:`dart_drake.oracle_episode.run_episode` (no rendering; Meshcat possible).
+:func:`dart_drake.oracle.episode.run_episode` (no rendering; Meshcat possible).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import statistics
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from dart_drake.models.objects.registry import CATEGORIES, SPLITS, list_instances
-from dart_drake.oracle_episode import EpisodeResult, run_env_episode, run_episode
+from dart_drake.models.objects.registry import SPLITS, categories, list_instances
+from dart_drake.oracle.episode import EpisodeResult, run_env_episode, run_episode
 
 BACKENDS = ("env", "station")
 
@@ -26,7 +27,7 @@ BACKENDS = ("env", "station")
 class EvalConfig:
     """What to evaluate: families × splits × instances × ``episodes`` seeds."""
 
-    families: tuple[str, ...] = CATEGORIES
+    families: tuple[str, ...] = dataclasses.field(default_factory=categories)
     splits: tuple[str, ...] = ("seen",)
     episodes: int = 20
     seed: int = 0
@@ -35,8 +36,8 @@ class EvalConfig:
 
     def __post_init__(self) -> None:
         for f in self.families:
-            if f not in CATEGORIES:
-                raise ValueError(f"families: {f!r} is not one of {list(CATEGORIES)}")
+            if f not in categories():
+                raise ValueError(f"families: {f!r} is not one of {list(categories())}")
         for s in self.splits:
             if s not in SPLITS:
                 raise ValueError(f"splits: {s!r} is not one of {list(SPLITS)}")
