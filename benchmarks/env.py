@@ -37,9 +37,10 @@ from pydrake.systems.analysis import Simulator
 from dart_drake.bench import emit, machine_info, station_frame_ms
 from dart_drake.envs import DartEnv, env_id
 from dart_drake.envs.gallery import approach_action
-from dart_drake.envs.station import build_env_station, object_pose, set_object_pose
 from dart_drake.families import family_names
 from dart_drake.systems.command import CONTROL_PERIOD
+from dart_drake.systems.settable_pose import object_pose, set_object_pose
+from dart_drake.systems.station import build_station
 
 
 def _ms(samples: list[float]) -> dict:
@@ -127,7 +128,7 @@ def bench_family(family: str, steps: int, warmup: int, profile: bool) -> dict:
 
 
 def bench_physics(env: DartEnv, X_WO, targets, warmup: int) -> list[float]:
-    station = build_env_station(env.current.station.scenario)
+    station = build_station(env.current.station.scenario)
     sim = Simulator(station.diagram)
     ctx = sim.get_mutable_context()
     pc = station.plant.GetMyMutableContextFromRoot(ctx)
@@ -177,10 +178,10 @@ def render_what_if(frames: int = 30) -> dict:
 
     from dart_drake.envs.config import EnvConfig
     from dart_drake.envs.diagram import env_scenario
-    from dart_drake.models.objects.poses import NOMINAL_POSE
+    from dart_drake.models.objects.poses import nominal_pose
 
     def render_ms(family: str, drop_capsules: bool) -> float:
-        st = build_env_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
+        st = build_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
         plant, inspector = st.plant, st.scene_graph.model_inspector()
         if drop_capsules:
             for b in plant.GetBodyIndices(st.obj.model_instance):
@@ -189,7 +190,7 @@ def render_what_if(frames: int = 30) -> dict:
                             and inspector.GetPerceptionProperties(g) is not None):
                         st.scene_graph.RemoveRole(plant.get_source_id(), g, Role.kPerception)
         ctx = st.diagram.CreateDefaultContext()
-        set_object_pose(st, plant.GetMyMutableContextFromRoot(ctx), NOMINAL_POSE[family])
+        set_object_pose(st, plant.GetMyMutableContextFromRoot(ctx), nominal_pose(family))
         return round(station_frame_ms(st, ctx, frames), 3)
 
     result = {f"{f}_render_median_ms": render_ms(f, False) for f in family_names()}

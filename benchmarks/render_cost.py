@@ -134,12 +134,12 @@ def station_sweep(families: list[str], frames: int) -> dict:
 
     from dart_drake.envs.config import EnvConfig
     from dart_drake.envs.diagram import env_scenario
-    from dart_drake.envs.station import build_env_station
-    from dart_drake.models.objects.poses import NOMINAL_POSE
+    from dart_drake.models.objects.poses import nominal_pose
     from dart_drake.systems.settable_pose import set_object_pose
+    from dart_drake.systems.station import build_station
 
     def one(family: str, drop: str | None) -> dict:
-        st = build_env_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
+        st = build_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
         plant, inspector = st.plant, st.scene_graph.model_inspector()
         owner = {"hand": st.robot.hand_instance, "arm": st.robot.arm,
                  "object": st.obj.model_instance}
@@ -150,7 +150,7 @@ def station_sweep(families: list[str], frames: int) -> dict:
                 st.scene_graph.RemoveRole(plant.get_source_id(), g, Role.kPerception)
                 removed += 1
         context = st.diagram.CreateDefaultContext()
-        set_object_pose(st, plant.GetMyMutableContextFromRoot(context), NOMINAL_POSE[family])
+        set_object_pose(st, plant.GetMyMutableContextFromRoot(context), nominal_pose(family))
         return {"median_ms": round(station_frame_ms(st, context, frames), 4),
                 "geometries_removed": removed}
 

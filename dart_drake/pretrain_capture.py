@@ -213,8 +213,8 @@ def capture_episode(env, instance_id: str, seed: int, config: CaptureConfig) -> 
     num_points = base.config.num_points
     rng = np.random.default_rng([int(seed), 1])
     obs, _ = env.reset(seed=int(seed), options={"instance_id": instance_id})
-    ed = base.current
-    task, plant_ctx = ed.task, base.plant_context
+    view = base.privileged()
+    task, plant_ctx = view.task, view.plant_context
     q0 = task.obj.joint_position(plant_ctx)
     if config.randomize_joint:
         lo, hi = sorted((task.q_start, task.q_goal))
@@ -229,7 +229,7 @@ def capture_episode(env, instance_id: str, seed: int, config: CaptureConfig) -> 
     wanted = set(config.frame_steps())
     pts, labs, failure = [], [], None
     for step in range(1, config.steps + 1):
-        plant_ctx = base.plant_context
+        plant_ctx = base.privileged().plant_context
         a = policy.act(task.palm_position(plant_ctx), task.handle_position(plant_ctx))
         obs, _, _, _, info = env.step(a.astype(np.float32))
         if "failure" in info:

@@ -1,4 +1,4 @@
-"""Evaluate the privileged scripted oracle (dart_drake/oracle.py) per family and split.
+"""Evaluate the privileged scripted oracle (dart_drake/oracle/) per family and split.
 
 Episode k of an instance uses seed SEED + k (object pose from sample_object_pose with
 default_rng(SEED + k)); the horizon is the env's 250 control steps (10 s).
@@ -7,7 +7,8 @@ Examples:
   python scripts/oracle.py --family laptop --episodes-per-instance 2      # quick look
   python scripts/oracle.py --family all --split both --episodes-per-instance 20 \\
       --out results/oracle.json --report results/oracle.md               # the report
-  python scripts/oracle.py --family faucet --instance faucet/seen/003 --meshcat
+  python scripts/oracle.py --instance dispenser/unseen/050 faucet/seen/003   # those only
+  python scripts/oracle.py --instance faucet/seen/003 --meshcat
   python scripts/oracle.py --family toilet --record out/oracle_toilet.html
   python scripts/oracle.py --test                                         # smoke run
   python scripts/oracle.py --merge a.json b.json --out results/oracle.json \
@@ -61,7 +62,7 @@ def _visualize(instance_id: str, seed: int, record: str | None) -> dict:
 
     meshcat = Meshcat()
     print(f"Meshcat: {meshcat.web_url()}", flush=True)
-    result = run_episode(instance_id, seed, stop_on_success=False, meshcat=meshcat)
+    result = run_episode(instance_id, seed, meshcat=meshcat)
     if record:
         os.makedirs(os.path.dirname(os.path.abspath(record)), exist_ok=True)
         with open(record, "w") as f:
@@ -115,15 +116,17 @@ def main(argv: list[str] | None = None) -> int:
                         help="only the first N instances of each split (default: all)")
     parser.add_argument("--backend", default="env", choices=BACKENDS,
                         help="'env': step the Gymnasium env (full observation pipeline); "
-                             "'station': the bare station + CommandSystem loop")
+                             "'station': the same env without perception (faster, the "
+                             "same episodes)")
     parser.add_argument("--out", default=None, metavar="OUT.json",
                         help="write every episode and the summary here (rewritten after "
                              "each episode, so a partial run leaves its results)")
     parser.add_argument("--report", default=None, metavar="OUT.md",
                         help="write the summary table (Markdown) here")
-    parser.add_argument("--instance", default=None, metavar="ID",
-                        help="with --meshcat/--record: the instance to show (default: the "
-                             "family's first of the split)")
+    parser.add_argument("--instance", nargs="+", default=None, metavar="ID",
+                        help="evaluate exactly these instances (any split and index, e.g. "
+                             "dispenser/unseen/050; --family/--split/--max-instances are "
+                             "then ignored); with --meshcat/--record: show the first")
     parser.add_argument("--meshcat", action="store_true",
                         help="show one episode live in Meshcat (station backend) and exit")
     parser.add_argument("--record", default=None, metavar="OUT.html",
@@ -148,18 +151,29 @@ def main(argv: list[str] | None = None) -> int:
         if f not in family_names():
             parser.error(f"--family: {f!r} is not one of {list(family_names())} or 'all'")
     splits = list(SPLITS) if args.split == "both" else [args.split]
+    instances = tuple(args.instance or ())
+    for iid in instances:
+        try:
+            parse_instance_id(iid)
+        except ValueError as err:
+            parser.error(f"--instance: {err}")
+    if instances:
+        families = list(dict.fromkeys(parse_instance_id(i)[0] for i in instances))
+        splits = list(dict.fromkeys(parse_instance_id(i)[1] for i in instances))
     if args.meshcat or args.record:
-        instance = args.instance or f"{families[0]}/{splits[0]}/000"
-        parse_instance_id(instance)
+        instance = instances[0] if instances else f"{families[0]}/{splits[0]}/000"
         print(json.dumps(_visualize(instance, args.seed, args.record)))
         return 0
+    if args.test and instances:
+        parser.error("--test runs its own laptop episode; drop --instance")
     if args.test:
         families, splits, args.episodes_per_instance, args.max_instances = (
             ["laptop"], ["seen"], 1, 1)
         args.backend = "station"
     config = EvalConfig(families=tuple(families), splits=tuple(splits),
                         episodes=args.episodes_per_instance, seed=args.seed,
-                        backend=args.backend, max_instances=args.max_instances)
+                        backend=args.backend, max_instances=args.max_instances,
+                        instance_ids=instances)
     meta = {"command": command,
             "git_commit": _git_commit(),
             "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
@@ -167,7 +181,8 @@ def main(argv: list[str] | None = None) -> int:
             "episodes_per_instance": config.episodes,
             "seeds": f"{config.seed}..{config.seed + config.episodes - 1}",
             "horizon_control_steps": HORIZON, "backend": config.backend,
-            "max_instances": config.max_instances}
+            "max_instances": config.max_instances,
+            "instances": list(instances) or None}
     jobs = config.jobs()
     bar = None
     if not args.no_progress:

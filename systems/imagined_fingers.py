@@ -24,6 +24,17 @@ from pydrake.systems.framework import Context, LeafSystem
 
 from dart_drake.systems.labels import CLASS_OF_LABEL, HAND
 
+#: Finger links of the Shadow Hand that carry imagined points (distal, middle, proximal of
+#: five fingers): ``from_shadow_hand(..., points_per_link)`` outputs
+#: ``shadow_hand_point_count(points_per_link)`` rows.
+SHADOW_HAND_FINGER_LINKS = 15
+
+
+def shadow_hand_point_count(points_per_link: int) -> int:
+    """Imagined points of the Shadow Hand's finger links at ``points_per_link`` each."""
+    return SHADOW_HAND_FINGER_LINKS * int(points_per_link)
+
+
 if TYPE_CHECKING:
     from dart_drake.models.shadow_hand import ShadowHand
 
@@ -102,6 +113,9 @@ class ImaginedFingersSystem(LeafSystem):
 
             meshes = finger_visual_meshes()
         bodies = [body for links in hand.finger_bodies.values() for body in links]
+        if len(bodies) != SHADOW_HAND_FINGER_LINKS:
+            raise ValueError(f"the hand has {len(bodies)} finger links, expected "
+                             f"{SHADOW_HAND_FINGER_LINKS}")
         missing = [body.name() for body in bodies if body.name() not in meshes]
         if missing:
             raise ValueError(f"no visual mesh for finger links {missing}")

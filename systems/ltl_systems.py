@@ -277,14 +277,16 @@ class TlMdpReward(LeafSystem):
 
 def add_ltl_pipeline(builder: DiagramBuilder, task, instruction: Formula | str, *,
                      period: float, vocabulary: Vocabulary, max_len: int, r_phi: float,
-                     prefix: str = "ltl"
+                     prefix: str = "ltl", offset: float = 0.0
                      ) -> tuple[LabelingSystem, LtlProgressionSystem, TlMdpReward]:
     """Add labeling -> progression -> reward, connected; the caller wires
-    ``labeling.plant_state``, ``labeling.contact_results`` and ``reward.r_env``."""
+    ``labeling.plant_state``, ``labeling.contact_results`` and ``reward.r_env``.
+    ``offset``: the progression's update offset within each period (the env uses
+    ``period − h/2``, after the plant's last step of the period)."""
     labeling = builder.AddNamedSystem(f"{prefix}_labeling", LabelingSystem(task))
     prog = builder.AddNamedSystem(
         f"{prefix}_progression",
-        LtlProgressionSystem(instruction, period, vocabulary, max_len))
+        LtlProgressionSystem(instruction, period, vocabulary, max_len, offset))
     reward = builder.AddNamedSystem(f"{prefix}_reward", TlMdpReward(r_phi))
     builder.Connect(labeling.GetOutputPort("propositions"), prog.GetInputPort("propositions"))
     builder.Connect(prog.GetOutputPort("event"), reward.GetInputPort("event"))

@@ -258,6 +258,8 @@ class TaskRewardSystem(LeafSystem):
       - ``reward_terms`` (abstract dict[str, float]): every term of :data:`TERM_NAMES`.
       - ``r_env`` (vector, 1): their sum.
       - ``stage`` (vector, 1): 1, 2 or 3.
+      - ``task_success`` (vector, 1): 1 when the task's success predicate holds.
+      - ``progress`` (vector, 1): the task's progress in [0, 1] (``task.progress``).
     State (discrete, updated every ``period`` at offset 0, i.e. at the start of each
     control step): the palm centre in the world at the step's start (for the tracking
     error and the palm's rise), and whether an earlier step paid ``early_success``.
@@ -296,7 +298,7 @@ class TaskRewardSystem(LeafSystem):
                           calc=self._calc_scratch),
             prerequisites_of_calc={self.input_port_ticket(self._state_port.get_index())})
         self._terms = self.DeclareCacheEntry(
-            "terms", ValueProducer(allocate=lambda: AbstractValue.Make((dict(), 1)),
+            "terms", ValueProducer(allocate=lambda: AbstractValue.Make((dict(), 1, False, 0.0)),
                                    calc=self._calc_terms),
             prerequisites_of_calc={self.all_input_ports_ticket(), self.time_ticket(),
                                    self.discrete_state_ticket(self._palm_state),
@@ -306,6 +308,10 @@ class TaskRewardSystem(LeafSystem):
                                        self._calc_terms_out, prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort("r_env", 1, self._calc_r_env, prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort("stage", 1, self._calc_stage, prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort("task_success", 1, self._calc_success,
+                                     prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort("progress", 1, self._calc_progress,
+                                     prerequisites_of_calc=ticket)
 
     @property
     def spec(self) -> FamilyReward:
@@ -340,13 +346,15 @@ class TaskRewardSystem(LeafSystem):
     def _calc_terms(self, context: Context, value: AbstractValue) -> None:
         mpo = np.asarray(self._mpo_port.Eval(context), float)
         mpo_W = self._X_WBase.multiply(mpo[:3]) if mpo[3] > 0.5 else None
-        x = measure(self._task, self._robot, self._scratch.Eval(context),
+        scratch = self._scratch.Eval(context)
+        x = measure(self._task, self._robot, scratch,
                     self._contact_port.Eval(context), self._action_port.Eval(context),
                     context.get_discrete_state(self._palm_state).get_value(),
                     int(round(context.get_time() / self._period)), self._horizon,
                     self._period, mpo_W,
                     context.get_discrete_state(self._paid_state).get_value()[0] > 0.5)
-        value.set_value((dense_reward_terms(self._spec, x, self._config), stage(self._spec, x)))
+        value.set_value((dense_reward_terms(self._spec, x, self._config), stage(self._spec, x),
+                         x.success, self._task.progress(scratch)))
 
     def _calc_terms_out(self, context: Context, output: AbstractValue) -> None:
         output.set_value(dict(self._terms.Eval(context)[0]))
@@ -356,3 +364,9 @@ class TaskRewardSystem(LeafSystem):
 
     def _calc_stage(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, float(self._terms.Eval(context)[1]))
+
+    def _calc_success(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, float(self._terms.Eval(context)[2]))
+
+    def _calc_progress(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, float(self._terms.Eval(context)[3]))

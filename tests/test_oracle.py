@@ -14,7 +14,12 @@ from pydrake.math import RotationMatrix
 
 from dart_drake.families import family_names
 from dart_drake.models.objects.registry import instance_params, list_instances
-from dart_drake.oracle.episode import EpisodeLoop, episode_scenario, run_env_episode, run_episode
+from dart_drake.oracle.episode import (
+    episode_pose,
+    make_episode_env,
+    run_env_episode,
+    run_episode,
+)
 from dart_drake.oracle.evaluation import (
     EvalConfig,
     markdown_table,
@@ -31,6 +36,20 @@ from dart_drake.oracle.geometry import (
 from dart_drake.oracle.params import HAND_SHAPES, Stroke, hand_vector
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "oracle.py"
+RECORDS = Path(__file__).resolve().parents[1] / "results" / "oracle.json"
+
+
+def _view(instance_id: str, seed: int = 0):
+    """The privileged view of a reset oracle episode (fast backend)."""
+    env = make_episode_env(instance_id)
+    env.reset(seed=seed, options={"instance_id": instance_id,
+                                  "object_pose": episode_pose(instance_id, seed)})
+    return env.privileged()
+
+
+def _committed_record(instance_id: str, seed: int) -> dict:
+    records = json.loads(RECORDS.read_text())["episodes"]
+    return next(r for r in records if r["instance_id"] == instance_id and r["seed"] == seed)
 
 
 # ---- geometry helpers ----------------------------------------------------------------
@@ -60,12 +79,12 @@ def test_palm_rotation_puts_normal_and_fingers_on_the_palm_axes():
 def test_front_gap_is_the_modelled_overhang(instance_id, overhang):
     """The overhang the hook slides under, measured from the model's parts, equals the
     family parameter that made it (toilet/trashcan lid overhang, laptop front lip)."""
-    station = EpisodeLoop(episode_scenario(instance_id, 0)).station
+    view = _view(instance_id)
     from dart_drake.oracle import Oracle
 
-    oracle = Oracle(station.plant, station.robot, station.obj)
+    oracle = Oracle(view.plant, view.robot, view.obj)
     stroke = oracle.strokes[0]
-    gap = front_gap(station.obj, oracle.anchor_F(stroke))
+    gap = front_gap(view.obj, oracle.anchor_F(stroke))
     assert gap == pytest.approx(getattr(instance_params(instance_id), overhang), abs=2e-4)
 
 
@@ -92,10 +111,9 @@ def test_stroke_validation():
 
 def test_bucket_motion_sense_flips_past_upright():
     """A bail handle swung past upright (q > q_goal = 0) is driven back, not further."""
-    loop = EpisodeLoop(episode_scenario("bucket/seen/000", 0))
     from dart_drake.oracle import make_oracle
 
-    oracle = make_oracle(loop)
+    oracle = make_oracle(_view("bucket/seen/000"))
     assert oracle.direction(-1.0) == 1.0
     assert oracle.direction(0.4) == -1.0
     push = oracle.strokes[0]
@@ -104,18 +122,25 @@ def test_bucket_motion_sense_flips_past_upright():
 
 # ---- closed-loop episodes -------------------------------------------------------------
 def test_not_solved_at_reset():
-    loop = EpisodeLoop(episode_scenario("laptop/seen/000", 0))
-    assert not loop.task.is_success(loop.plant_context)
-    assert loop.task.progress(loop.plant_context) == pytest.approx(0.0, abs=1e-6)
+    view = _view("laptop/seen/000")
+    assert not view.task.is_success(view.plant_context)
+    assert view.task.progress(view.plant_context) == pytest.approx(0.0, abs=1e-6)
 
 
 @pytest.mark.parametrize("instance_id, seed", [("laptop/seen/000", 0), ("faucet/seen/000", 0)])
 def test_oracle_solves_a_seen_lid_and_turn_instance(instance_id, seed):
+    """The fast backend (the env without perception) solves it, and reproduces the
+    committed env-backend episode of results/oracle.json exactly."""
     result = run_episode(instance_id, seed)
     assert result.failure is None
     assert result.success, result.to_dict()
     assert result.success_step is not None and result.success_step <= 250
     assert result.max_progress > 0.95
+    got, ref = result.to_dict(), _committed_record(instance_id, seed)
+    for key in ("success", "steps", "success_step", "final_progress", "max_progress",
+                "interventions", "failure", "extra"):
+        assert got[key] == ref[key], key
+    assert [list(p) for p in got["phases"]] == ref["phases"]
 
 
 def test_episodes_are_deterministic():
@@ -133,6 +158,9 @@ def test_env_backend_solves_a_seen_instance():
     assert result.success, result.to_dict()
     assert result.extra["env_is_success"]  # the env terminated on its own success flag
     assert result.steps == result.success_step
+    ref = _committed_record("box/seen/002", 1)
+    assert (result.steps, result.final_progress, result.extra) == (
+        ref["steps"], ref["final_progress"], ref["extra"])
 
 
 @pytest.mark.slow
@@ -153,6 +181,26 @@ def test_eval_config_jobs_and_validation():
         EvalConfig(families=("chair",))
     with pytest.raises(ValueError, match="backend"):
         EvalConfig(backend="mujoco")
+    named = EvalConfig(instance_ids=("dispenser/unseen/050", "box/seen/001"), episodes=2)
+    assert named.jobs() == [("dispenser", "unseen", "dispenser/unseen/050", 0),
+                            ("dispenser", "unseen", "dispenser/unseen/050", 1),
+                            ("box", "seen", "box/seen/001", 0), ("box", "seen", "box/seen/001", 1)]
+    with pytest.raises(ValueError, match="sofa/seen/003"):
+        EvalConfig(instance_ids=("sofa/seen/003",))
+
+
+def test_script_evaluates_the_named_instance(tmp_path):
+    """--instance is evaluated (any split and index), not ignored; a bad id is refused."""
+    bad = subprocess.run([sys.executable, str(SCRIPT), "--instance", "sofa/seen/003"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--instance" in bad.stderr and "sofa" in bad.stderr
+    out = tmp_path / "one.json"
+    subprocess.run([sys.executable, str(SCRIPT), "--instance", "laptop/unseen/040",
+                    "--episodes-per-instance", "1", "--backend", "station", "--no-progress",
+                    "--out", str(out)], capture_output=True, text=True, check=True)
+    episodes = json.loads(out.read_text())["episodes"]
+    assert [(e["instance_id"], e["split"], e["seed"]) for e in episodes] == [
+        ("laptop/unseen/040", "unseen", 0)]
 
 
 def test_summarize_counts_and_table():

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from dart_drake.ltl import INSTRUCTION_SETS
 from dart_drake.models.objects.registry import SPLITS, categories, parse_instance_id
 from dart_drake.systems.command import SafetyConfig
+from dart_drake.systems.imagined_fingers import shadow_hand_point_count
 from dart_drake.systems.point_cloud import AugmentationConfig
 from dart_drake.systems.rewards import RewardConfig
 
@@ -43,6 +44,9 @@ class EnvConfig:
       safety: the command interface's safety filter.
       max_cached_diagrams: how many per-instance diagrams one env keeps (LRU).
       ltl_max_len: length of the ``ltl_tokens`` observation.
+      perception: build the point cloud, imagined fingers and observation; False for
+        privileged tools only (the oracle's fast backend): reset/step then return an
+        empty observation dict, everything else (physics, reward, LTL, info) unchanged.
     """
 
     family: str = "laptop"
@@ -61,6 +65,7 @@ class EnvConfig:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     max_cached_diagrams: int = 8
     ltl_max_len: int = LTL_MAX_LEN
+    perception: bool = True
 
     def __post_init__(self) -> None:
         if self.family not in categories():
@@ -78,6 +83,8 @@ class EnvConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if not isinstance(self.perception, bool):
+            raise ValueError(f"perception must be a bool, got {self.perception!r}")
         if self.success not in SUCCESS_MODES:
             raise ValueError(f"success must be one of {list(SUCCESS_MODES)}, got "
                              f"{self.success!r}")
@@ -87,6 +94,11 @@ class EnvConfig:
             self.safety = SafetyConfig(**self.safety)
         if isinstance(self.augmentation, dict):
             self.augmentation = AugmentationConfig(**self.augmentation)
+
+    @property
+    def num_imagined_points(self) -> int:
+        """Rows of the imagined finger points in the cloud (15 finger links)."""
+        return shadow_hand_point_count(self.points_per_finger_link)
 
     @property
     def success_mode(self) -> str:

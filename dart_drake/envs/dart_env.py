@@ -23,7 +23,12 @@ Episode protocol:
 Instances: the object geometry is part of the plant, so each instance has its own
 diagram, built lazily on first use (~0.3–0.6 s) and kept in an LRU cache of
 ``max_cached_diagrams`` entries; the object pose is plant state (a locked planar base
-joint, ``dart_drake/envs/station.py``), so a reset never rebuilds.
+joint, ``systems/settable_pose.py``), so a reset never rebuilds.
+
+Privileged tools (the scripted oracle, probes, data capture) read and write the episode's
+simulation through :meth:`DartEnv.privileged` (``dart_drake.envs.privileged``).
+``EnvConfig(perception=False)`` builds the diagram without the point cloud and
+observation (empty observation dicts): the oracle's fast backend.
 """
 
 from __future__ import annotations
@@ -35,10 +40,11 @@ from dataclasses import fields
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from pydrake.geometry import Meshcat
 
 from dart_drake.envs.config import EnvConfig
-from dart_drake.envs.diagram import EnvDiagram, build_env_diagram, hold_action, ltl_vocabulary
-from dart_drake.envs.station import object_pose, set_object_pose
+from dart_drake.envs.diagram import EnvDiagram, build_env_diagram, ltl_vocabulary
+from dart_drake.envs.privileged import Privileged
 from dart_drake.ltl import FALSE, TRUE, parse
 from dart_drake.models.objects.poses import nominal_pose, sample_object_pose
 from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD
@@ -61,15 +67,16 @@ class DartEnv(gym.Env):
 
     ``DartEnv(family="laptop", split="seen", instruction_set="full", **EnvConfig fields)``
     or ``DartEnv(config=EnvConfig(...))``; ``mpo_provider`` as in :meth:`set_mpo_provider`
-    (a picklable callable travels to vectorised workers). Attributes for privileged
-    users (the scripted oracle, tests): ``current`` (the :class:`EnvDiagram` of the
-    episode: ``station``, ``task``, ``plant``), ``plant_context``, ``instance_id``.
+    (a picklable callable travels to vectorised workers); ``meshcat`` shows the
+    episodes in Meshcat. Privileged users (the scripted oracle, tests) read the
+    simulation through :meth:`privileged`; ``instance_id`` names the episode's instance.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": int(round(1 / CONTROL_PERIOD))}
 
     def __init__(self, config: EnvConfig | None = None, render_mode: str | None = None,
-                 mpo_provider: MpoProvider | None = None, **kwargs) -> None:
+                 mpo_provider: MpoProvider | None = None, meshcat: Meshcat | None = None,
+                 **kwargs) -> None:
         if config is None:
             config = EnvConfig(**kwargs)
         elif kwargs:
@@ -86,11 +93,11 @@ class DartEnv(gym.Env):
         self._cache: OrderedDict[str, EnvDiagram] = OrderedDict()
         self._mpo_provider: MpoProvider | None = mpo_provider
         self.current: EnvDiagram | None = None
-        self._step_count = 0
+        self._meshcat = meshcat
         self._needs_reset = True
         self._last_obs: dict | None = None
         self._episode: dict = {}
-        n_cloud = config.num_points + 15 * config.points_per_finger_link
+        n_cloud = config.num_points + config.num_imagined_points
         lo = np.tile(np.array([-XYZ_BOUND, -XYZ_BOUND, -XYZ_BOUND, -1.0], np.float32),
                      (n_cloud, 1))
         hi = np.tile(np.array([XYZ_BOUND, XYZ_BOUND, XYZ_BOUND, 3.0], np.float32), (n_cloud, 1))
@@ -110,7 +117,7 @@ class DartEnv(gym.Env):
         if instance_id in self._cache:
             self._cache.move_to_end(instance_id)
             return self._cache[instance_id]
-        env_diagram = build_env_diagram(self.config, instance_id)
+        env_diagram = build_env_diagram(self.config, instance_id, self._meshcat)
         self._cache[instance_id] = env_diagram
         while len(self._cache) > self.config.max_cached_diagrams:
             self._cache.popitem(last=False)
@@ -123,6 +130,13 @@ class DartEnv(gym.Env):
     @property
     def plant_context(self):
         return None if self.current is None else self.current.plant_context()
+
+    def privileged(self) -> Privileged:
+        """The simulation state of the current episode (``dart_drake.envs.privileged``);
+        RuntimeError before the first reset."""
+        if self.current is None:
+            raise RuntimeError("DartEnv.privileged() needs an episode: call reset() first")
+        return self.current.privileged()
 
     @property
     def instance_id(self) -> str | None:
@@ -173,21 +187,9 @@ class DartEnv(gym.Env):
 
         ed = self.diagram_for(instance_id)
         self.current = ed
-        sim = ed.simulator
-        ctx = sim.get_mutable_context()
-        ed.reset_context()
-        plant_ctx = ed.plant_context()
-        set_object_pose(ed.station, plant_ctx, X_WO)
-        ed.command.reset(ed.sub_context(ed.command), plant_ctx)
-        ed.point_cloud.set_episode_seed(ed.sub_context(ed.point_cloud), episode_seed)
-        ed.progression.set_instruction(ctx, parse(instruction))
-        ed.reward.reset(ed.sub_context(ed.reward), plant_ctx)
-        ed.diagram.GetInputPort("actions").FixValue(ctx, hold_action(ed))
-        self._set_mpo(None)
-        sim.Initialize()
-        self._step_count = 0
+        ed.reset_episode(X_WO, instruction, episode_seed)
         self._needs_reset = False
-        X = object_pose(ed.station, plant_ctx)
+        X = ed.privileged().object_pose()
         yaw = float(np.arctan2(X.rotation().matrix()[1, 0], X.rotation().matrix()[0, 0]))
         self._episode = {"instance_id": instance_id, "instruction": instruction,
                          "episode_seed": episode_seed,
@@ -210,26 +212,17 @@ class DartEnv(gym.Env):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"non-finite action {a.tolist()}")
         ed = self.current
-        ctx = ed.simulator.get_mutable_context()
-        ed.diagram.GetInputPort("actions").FixValue(ctx, np.clip(a, -1.0, 1.0))
-        failure = None
-        try:
-            ed.simulator.AdvanceTo((self._step_count + 1) * CONTROL_PERIOD)
-        except RuntimeError as e:
-            failure = f"{type(e).__name__}: {e}"
-        if failure is None and not np.all(np.isfinite(
-                ed.plant.GetPositionsAndVelocities(ed.plant_context()))):
-            failure = "non-finite plant state after AdvanceTo"
-        self._step_count += 1
+        step = ed.steps_done() + 1
+        failure = ed.step(np.clip(a, -1.0, 1.0))
         if failure is not None:
             self._needs_reset = True
-            info = {**self._episode_info(), "failure": failure, "step": self._step_count,
+            info = {**self._episode_info(), "failure": failure, "step": step,
                     "is_success": False}
             return self._last_obs, 0.0, True, False, info
         obs = self._observation()
-        info = self._step_info()
+        info = self._step_info(step)
         terminated = bool(info["is_success"] or info["ltl_done"])
-        truncated = bool(self._step_count >= self.config.horizon and not terminated)
+        truncated = bool(step >= self.config.horizon and not terminated)
         self._apply_mpo(obs, info)
         self._last_obs = obs
         return obs, float(info.pop("_reward")), terminated, truncated, info
@@ -254,43 +247,42 @@ class DartEnv(gym.Env):
 
     # ---- helpers -------------------------------------------------------------------
     def _observation(self) -> dict:
+        if not self.current.perception:
+            return {}
         obs = self.current.output("observations")
         return {k: np.array(v, copy=True) for k, v in obs.items()}
 
-    def _step_info(self) -> dict:
+    def _step_info(self, step: int) -> dict:
+        """The step's info, read from the diagram's outputs only."""
         ed = self.current
-        plant_ctx = ed.plant_context()
         terms = dict(ed.output("reward_terms"))
         r_env = float(ed.output("r_env")[0])
         reward = float(ed.output("reward")[0])
         terms["ltl"] = reward - r_env
         formula = ed.output("ltl_formula")
-        task_success = bool(ed.task.is_success(plant_ctx))
+        task_success = bool(ed.output("task_success")[0])
         satisfied, violated = formula == TRUE, formula == FALSE
         # A violated instruction is never a success, even if the object got there.
         success = satisfied if self.config.success_mode == "ltl" else (
             task_success and not violated)
         return {**self._episode_info(), "_reward": reward, "reward_terms": terms,
-                "stage": int(ed.output("stage")[0]), "progress": float(ed.task.progress(
-                    plant_ctx)), "task_success": task_success, "is_success": bool(success),
+                "stage": int(ed.output("stage")[0]), "progress": float(ed.output("progress")[0]),
+                "task_success": task_success, "is_success": bool(success),
                 "ltl_event": int(ed.output("ltl_event")[0]), "ltl_satisfied": bool(satisfied),
                 "ltl_violated": bool(violated), "ltl_done": bool(satisfied or violated),
                 "formula": str(formula),
                 "safety_interventions": int(ed.output("safety_interventions")[0]),
                 "safety_last_step": bool(ed.output("safety_last_step")[0]),
-                "step": self._step_count}
+                "step": step}
 
     def _episode_info(self) -> dict:
         return {k: (v.copy() if isinstance(v, np.ndarray) else v)
                 for k, v in self._episode.items()}
 
     def _set_mpo(self, xyz) -> None:
-        value = np.zeros(4) if xyz is None else np.concatenate([np.asarray(xyz, float)
-                                                                .reshape(3), [1.0]])
-        if not np.all(np.isfinite(value)):
+        if xyz is not None and not np.all(np.isfinite(np.asarray(xyz, float))):
             raise ValueError(f"the MPO provider returned a non-finite point {xyz!r}")
-        self.current.diagram.GetInputPort("mpo").FixValue(
-            self.current.simulator.get_mutable_context(), value)
+        self.current.set_mpo(xyz)
 
     def _apply_mpo(self, obs: dict, info: dict) -> None:
         if self._mpo_provider is None:

@@ -27,9 +27,10 @@ from dart_drake.models.robot import PALM_CENTER_P
 def approach_action(env: DartEnv) -> np.ndarray:
     """Privileged scripted action: palm towards the handle frame (P gain 4/s, at most
     0.5 m/s), wrist centred, fingers open far from it and closing within 8 cm."""
-    ed, pc = env.current, env.plant_context
-    palm = ed.station.robot.palm_body.EvalPoseInWorld(pc).multiply(PALM_CENTER_P)
-    delta = ed.task.handle_position(pc) - palm
+    view = env.privileged()
+    pc = view.plant_context
+    palm = view.robot.palm_body.EvalPoseInWorld(pc).multiply(PALM_CENTER_P)
+    delta = view.task.handle_position(pc) - palm
     a = np.zeros(26)
     a[0:3] = np.clip(4.0 * delta / 0.5, -1.0, 1.0)
     a[6:] = 0.6 if np.linalg.norm(delta) < 0.08 else -0.6
@@ -40,16 +41,15 @@ def approach_action(env: DartEnv) -> np.ndarray:
 def colour_view(env: DartEnv, size: int) -> np.ndarray:
     """A size×size colour render of the env's current state from its camera pose."""
     from dart_drake.envs.diagram import env_scenario
-    from dart_drake.envs.station import build_env_station
+    from dart_drake.systems.station import build_station
 
     scenario = env_scenario(env.config, env.instance_id)
     scenario.camera.width = scenario.camera.height = size
     scenario.camera.rgb = True
-    station = build_env_station(scenario)
+    station = build_station(scenario)
     ctx = station.diagram.CreateDefaultContext()
     pc = station.plant.GetMyMutableContextFromRoot(ctx)
-    station.plant.SetPositionsAndVelocities(
-        pc, env.current.plant.GetPositionsAndVelocities(env.plant_context))
+    station.plant.SetPositionsAndVelocities(pc, env.privileged().state())
     rgba = station.diagram.GetOutputPort("camera.rgb_image").Eval(ctx).data
     return np.array(rgba[:, :, :3], dtype=np.uint8)
 

@@ -14,6 +14,7 @@ from dart_drake.oracle.episode import (
     HORIZON,
     EpisodeResult,
     episode_pose,
+    make_episode_env,
     run_env_episode,
     run_episode,
 )
@@ -29,6 +30,6 @@ from dart_drake.oracle.evaluation import (
 from dart_drake.oracle.params import HAND_SHAPES, Stroke, hand_vector
 
 __all__ = ["BACKENDS", "HAND_SHAPES", "HORIZON", "EpisodeResult", "EvalConfig", "Oracle",
-           "Stroke", "episode_pose", "evaluate", "hand_vector", "make_oracle",
+           "Stroke", "episode_pose", "evaluate", "make_episode_env", "hand_vector", "make_oracle",
            "markdown_table", "merge_shards", "missing_episodes", "run_env_episode",
            "run_episode", "summarize"]

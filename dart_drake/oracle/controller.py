@@ -330,7 +330,13 @@ class Oracle:
         return abs(self._hist[-1] - self._hist[-n]) < s.stall_angle
 
 
-def make_oracle(loop) -> Oracle:
-    """The oracle for an ``EpisodeLoop`` (its station's plant, robot and object)."""
-    st = loop.station
-    return Oracle(st.plant, st.robot, st.obj)
+def make_oracle(view):
+    """The oracle of an episode (``view``: ``DartEnv.privileged()``, or anything with
+    ``plant``, ``robot`` and ``obj``): the family spec's ``oracle_factory(plant, robot,
+    obj)`` when it has one, else the stroke :class:`Oracle`."""
+    from dart_drake.families import get_family
+
+    factory = get_family(view.obj.category).oracle_factory
+    if factory is not None:
+        return factory(view.plant, view.robot, view.obj)
+    return Oracle(view.plant, view.robot, view.obj)

@@ -5,9 +5,9 @@ Episode ``k`` of an instance uses seed ``seed + k``: the object pose is
 ``sample_object_pose(category, default_rng(seed + k))`` (the same in both backends),
 and the env is reset with that seed.
 
-Backends: ``env`` steps ``dart_drake.envs.DartEnv`` (full observation pipeline, the
-numbers reflect the env); ``station`` steps the bare station + CommandSystem loop of
-:func:`dart_drake.oracle.episode.run_episode` (no rendering; Meshcat possible).
+Backends: ``env`` steps ``dart_drake.envs.DartEnv`` (full observation pipeline);
+``station`` the same env with ``perception=False`` (no point cloud, nothing rendered:
+faster, and its episodes are bit-identical to the ``env`` backend's).
 """
 
 from __future__ import annotations
@@ -17,15 +17,22 @@ import statistics
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from dart_drake.models.objects.registry import SPLITS, categories, list_instances
-from dart_drake.oracle.episode import EpisodeResult, run_env_episode, run_episode
+from dart_drake.models.objects.registry import (
+    SPLITS,
+    categories,
+    list_instances,
+    parse_instance_id,
+)
+from dart_drake.oracle.episode import EpisodeResult, run_env_episode
 
 BACKENDS = ("env", "station")
 
 
 @dataclass(frozen=True)
 class EvalConfig:
-    """What to evaluate: families × splits × instances × ``episodes`` seeds."""
+    """What to evaluate: families × splits × instances × ``episodes`` seeds, or, when
+    ``instance_ids`` is given, exactly those instances (any split or index; families,
+    splits and max_instances are then ignored) × ``episodes`` seeds."""
 
     families: tuple[str, ...] = dataclasses.field(default_factory=categories)
     splits: tuple[str, ...] = ("seen",)
@@ -33,8 +40,11 @@ class EvalConfig:
     seed: int = 0
     backend: str = "env"
     max_instances: int | None = None
+    instance_ids: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        for iid in self.instance_ids:
+            parse_instance_id(iid)  # ValueError naming the bad id
         for f in self.families:
             if f not in categories():
                 raise ValueError(f"families: {f!r} is not one of {list(categories())}")
@@ -56,6 +66,9 @@ class EvalConfig:
 
     def jobs(self) -> list[tuple[str, str, str, int]]:
         """(family, split, instance, seed) of every episode, in evaluation order."""
+        if self.instance_ids:
+            return [(*parse_instance_id(i)[:2], i, self.seed + k) for i in self.instance_ids
+                    for k in range(self.episodes)]
         return [(f, s, i, self.seed + k) for f in self.families for s in self.splits
                 for i in self.instances(f, s) for k in range(self.episodes)]
 
@@ -68,16 +81,17 @@ def evaluate(config: EvalConfig,
     records: list[dict] = []
     env, env_key = None, None
     for family, split, instance_id, seed in config.jobs():
-        if config.backend == "env":
-            if env_key != (family, split):
-                from dart_drake.envs import make_env
+        key = family if config.instance_ids else (family, split)
+        if env_key != key:
+            from dart_drake.envs import make_env
 
-                if env is not None:
-                    env.close()
-                env, env_key = make_env(family, split=split), (family, split)
-            result = run_env_episode(env, instance_id, seed)
-        else:
-            result = run_episode(instance_id, seed)
+            if env is not None:
+                env.close()
+            ids = [i for i in config.instance_ids if parse_instance_id(i)[0] == family]
+            where = dict(instances=ids) if ids else dict(split=split)
+            env = make_env(family, perception=config.backend == "env", **where)
+            env_key = key
+        result = run_env_episode(env, instance_id, seed)
         records.append({"family": family, "split": split, **result.to_dict()})
         if on_episode is not None:
             on_episode(family, split, result)

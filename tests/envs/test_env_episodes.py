@@ -6,10 +6,10 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from dart_drake.envs import DartEnv
-from dart_drake.envs.station import object_pose
 from dart_drake.models.objects.poses import sample_object_pose
 from dart_drake.models.objects.registry import list_instances
 from dart_drake.systems.rewards import RewardConfig
+from dart_drake.systems.settable_pose import object_pose
 
 ONE = ["laptop/seen/000"]
 

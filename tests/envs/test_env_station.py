@@ -1,6 +1,8 @@
 """The environment station: same ports as build_station, a settable locked object base,
 crop boxes that contain the objects."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -8,11 +10,11 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import Simulator
 
-from dart_drake.envs.station import build_env_station, object_pose, set_object_pose
 from dart_drake.families import family_names, get_family
 from dart_drake.models.objects.poses import nominal_pose, pose_noise, sample_object_pose
 from dart_drake.models.objects.registry import instance_model, joint_targets, list_instances
 from dart_drake.systems.scenario import Scenario
+from dart_drake.systems.settable_pose import object_pose, set_object_pose
 from dart_drake.systems.station import build_station
 
 
@@ -20,6 +22,11 @@ def _ports(diagram) -> list[str]:
     return sorted([diagram.get_input_port(i).get_name() for i in range(diagram.num_input_ports())]
                   + [diagram.get_output_port(i).get_name()
                      for i in range(diagram.num_output_ports())])
+
+
+def build_env_station(scenario: Scenario):
+    """The env's station: the scenario with the object on a locked planar base."""
+    return build_station(dataclasses.replace(scenario, object_base="planar"))
 
 
 def test_same_ports_as_the_station():
@@ -47,9 +54,10 @@ _SWEEP = """
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
-from dart_drake.envs.station import build_env_station, set_object_pose
+from dart_drake.systems.settable_pose import set_object_pose
 from dart_drake.systems.scenario import Scenario
-st = build_env_station(Scenario(object_instance="laptop/seen/000"))
+from dart_drake.systems.station import build_station
+st = build_station(Scenario(object_instance="laptop/seen/000", object_base="planar"))
 sim = Simulator(st.diagram); ctx = sim.get_mutable_context()
 pc = st.plant.GetMyMutableContextFromRoot(ctx)
 set_object_pose(st, pc, RigidTransform([0.8, 0, 0]))

@@ -6,7 +6,6 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from dart_drake.envs.station import build_env_station, set_object_pose
 from dart_drake.families import family_names, get_family
 from dart_drake.models.objects.poses import nominal_pose
 from dart_drake.models.robot import PALM_CENTER_P
@@ -20,6 +19,8 @@ from dart_drake.systems.rewards import (
     stage,
 )
 from dart_drake.systems.scenario import Scenario
+from dart_drake.systems.settable_pose import set_object_pose
+from dart_drake.systems.station import build_station
 from dart_drake.tasks import make_task
 from dart_drake.tasks.base import ContactSummary
 
@@ -196,7 +197,7 @@ class _FirmSuccessTask:
 def _reward_diagram(task_wrapper=None, config=None, joint_fraction=0.0, X_WBase=None):
     """The laptop station + TaskRewardSystem with the arm and hand held where they are,
     the screen ``joint_fraction`` of the way from closed to open."""
-    station = build_env_station(Scenario(object_instance="laptop/seen/000"))
+    station = build_station(Scenario(object_instance="laptop/seen/000", object_base="planar"))
     plant, robot = station.plant, station.robot
     task = make_task(plant, station.obj, robot.palm_body, robot.hand.finger_bodies,
                      robot.arm_bodies, PALM_CENTER_P)
