@@ -187,7 +187,7 @@ def toilet_setup(num_states: int, seed: int):
     from dart_drake.models.objects.registry import list_instances
     from dart_drake.systems.scenario import Scenario
     from dart_drake.systems.station import build_station
-    from dart_drake.tasks import ToiletTask
+    from dart_drake.tasks.toilet import ToiletTask
 
     scenario = Scenario(object_instance=list_instances("toilet", "seen")[0])
     station = build_station(scenario)

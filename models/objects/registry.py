@@ -146,7 +146,10 @@ def parse_instance_id(instance_id: str) -> tuple[str, str, int]:
     m = _ID_RE.match(instance_id) if isinstance(instance_id, str) else None
     if m is None:
         raise ValueError(f"instance_id must look like 'laptop/seen/007', got {instance_id!r}")
-    family_model(m.group(1))
+    try:
+        family_model(m.group(1))
+    except ValueError as err:
+        raise ValueError(f"instance_id {instance_id!r}: {err}") from None
     if m.group(2) not in SPLITS and instance_id not in _SOURCES:
         raise ValueError(f"instance_id {instance_id!r}: split {m.group(2)!r} is not one of "
                          f"{list(SPLITS)} and the id is not a registered instance")

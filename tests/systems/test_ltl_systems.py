@@ -301,7 +301,7 @@ def test_labeling_on_the_toilet_station_matches_the_task() -> None:
     from dart_drake.models.objects.registry import list_instances
     from dart_drake.systems.scenario import Scenario
     from dart_drake.systems.station import build_station
-    from dart_drake.tasks import ToiletTask
+    from dart_drake.tasks.toilet import ToiletTask
 
     station = build_station(Scenario(object_instance=list_instances("toilet", "seen")[0]))
     plant, robot = station.plant, station.robot
