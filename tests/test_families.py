@@ -58,6 +58,11 @@ def test_registry_holds_the_built_in_families_in_order():
         assert spec.model.name == spec.name and spec.task_cls.family == spec.name
         assert spec.env_id() == f"dart_drake/{spec.name.capitalize()}-v0"
         assert set(spec.instruction_sets) == {"full", "heterogeneous", "complex"}
+        # the generator's parameter ranges: the seen split inside the valid ranges
+        assert spec.model.seen_ranges and spec.model.unseen_features, spec.name
+        for key, (lo, hi) in spec.model.seen_ranges.items():
+            full = spec.model.ranges[key]
+            assert full[0] <= lo < hi <= full[1], (spec.name, key)
     with pytest.raises(ValueError, match="unknown family 'chair'"):
         get_family("chair")
 

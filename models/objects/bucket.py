@@ -180,4 +180,4 @@ def sample(split: str, index: int, rng: np.random.Generator) -> BucketParams:
 
 FAMILY = Family("bucket", BucketParams, build_model, sample, in_seen_region, joint_targets,
                 functional_links=("handle",), joint_name="handle_joint", floating=True,
-                unseen_features=UNSEEN_FEATURES)
+                unseen_features=UNSEEN_FEATURES, ranges=RANGES, seen_ranges=SEEN)

@@ -3,8 +3,8 @@ the ``Family`` descriptor and a few reusable primitive assemblies."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -73,7 +73,9 @@ class Family:
 
     ``sample(split, index, rng)`` draws the parameters of instance ``index`` of a split;
     ``in_seen_region(params)`` is True exactly for parameters the seen sampler can give;
-    ``joint_targets(params)`` returns ``(q_start, q_goal)``.
+    ``joint_targets(params)`` returns ``(q_start, q_goal)``. ``ranges`` is the validated
+    range of every numeric parameter, ``seen_ranges`` the seen split's sub-ranges (the
+    unseen split holds out parameter ranges and ``unseen_features`` outside them).
     """
 
     name: str
@@ -88,6 +90,8 @@ class Family:
     base_link: str = "base"
     grasp_frame: str = "grasp_point"
     unseen_features: tuple[str, ...] = ()
+    ranges: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    seen_ranges: Mapping[str, tuple[float, float]] = field(default_factory=dict)
 
 
 def ring_walls(radius_bottom: float, radius_top: float, z0: float, z1: float,

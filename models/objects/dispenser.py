@@ -166,4 +166,4 @@ def sample(split: str, index: int, rng: np.random.Generator) -> DispenserParams:
 
 FAMILY = Family("dispenser", DispenserParams, build_model, sample, in_seen_region,
                 joint_targets, functional_links=("pump",), joint_name="pump_joint",
-                unseen_features=UNSEEN_FEATURES)
+                unseen_features=UNSEEN_FEATURES, ranges=RANGES, seen_ranges=SEEN)

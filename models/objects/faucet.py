@@ -185,4 +185,4 @@ def sample(split: str, index: int, rng: np.random.Generator) -> FaucetParams:
 
 FAMILY = Family("faucet", FaucetParams, build_model, sample, in_seen_region, joint_targets,
                 functional_links=("handle",), joint_name="handle_joint",
-                unseen_features=UNSEEN_FEATURES)
+                unseen_features=UNSEEN_FEATURES, ranges=RANGES, seen_ranges=SEEN)

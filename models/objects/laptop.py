@@ -158,4 +158,4 @@ def sample(split: str, index: int, rng: np.random.Generator) -> LaptopParams:
 
 FAMILY = Family("laptop", LaptopParams, build_model, sample, in_seen_region, joint_targets,
                 functional_links=("screen",), joint_name="screen_joint",
-                unseen_features=UNSEEN_FEATURES)
+                unseen_features=UNSEEN_FEATURES, ranges=RANGES, seen_ranges=SEEN)

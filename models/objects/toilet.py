@@ -206,4 +206,4 @@ def sample(split: str, index: int, rng: np.random.Generator) -> ToiletParams:
 
 FAMILY = Family("toilet", ToiletParams, build_model, sample, in_seen_region, joint_targets,
                 functional_links=("lid",), joint_name="lid_joint",
-                unseen_features=UNSEEN_FEATURES)
+                unseen_features=UNSEEN_FEATURES, ranges=RANGES, seen_ranges=SEEN)
