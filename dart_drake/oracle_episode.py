@@ -52,7 +52,7 @@ def episode_scenario(instance_id: str, seed: int) -> Scenario:
     pose = Transform()
     pose.translation = X_WO.translation()
     pose.rotation = Rotation(X_WO.rotation())
-    scenario = Scenario(object_instance=instance_id, object_pose=pose, random_seed=int(seed))
+    scenario = Scenario(object_instance=instance_id, object_pose=pose)
     height = family_view(category).start_palm_height
     if abs(height - HOME_PALM_HEIGHT) > 1e-9:
         scenario.arm_q0 = list(arm_q_for_palm_height(height))

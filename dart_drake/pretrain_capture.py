@@ -31,12 +31,13 @@ actions are smooth in time. All randomness comes from ``default_rng`` seeded by
 whatever else is captured, in whatever order.
 
 Crash isolation: :func:`capture_in_worker` runs one episode on an env kept in a module
-global, meant to be called in a worker process (``scripts/make_pretrain_data.py`` uses a
+global, meant to be called in a worker process (:mod:`dart_drake.pretrain_generate` uses a
 one-process ``ProcessPoolExecutor`` and restarts it after a segfault, as Drake 1.51
 produced in ``CalcGeometryContactData`` with a locked joint and World contact geometry,
 drake #24773, before the env's floor workaround).
 
-No torch here (Drake-facing); ``scripts/make_pretrain_data.py`` writes the shards with
+No torch here (Drake-facing); :mod:`dart_drake.pretrain_generate` (the data set: plan,
+workers, shards; CLI ``scripts/make_pretrain_data.py``) writes the shards with
 :mod:`dart_drake.nn.pretrain_data`.
 """
 
@@ -48,8 +49,7 @@ import numpy as np
 
 from dart_drake.models.objects.registry import instance_seed, parse_instance_id
 from dart_drake.systems.command import ACTION_SIZE, MAX_LINEAR
-
-NUM_CLASSES = 4
+from dart_drake.systems.labels import NUM_CLASSES
 
 
 @dataclass

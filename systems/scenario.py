@@ -3,6 +3,11 @@
 Load a named scenario from a YAML file of ``name: {fields...}`` maps with
 ``load_scenario(filename, scenario_name)`` (``pydrake.common.yaml.yaml_load_typed``
 underneath, so unknown keys are errors and omitted keys keep their defaults).
+
+A Scenario makes no random choice and so has no seed: the station it builds is a
+function of its fields. Episode randomness (the object pose, the instruction, the
+point-cloud seed) comes from the Gymnasium env's ``reset(seed)``
+(dart_drake/envs/dart_env.py), the one seed source of an episode.
 """
 
 
@@ -16,6 +21,8 @@ from pydrake.geometry import RenderEngineVtkParams
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.sensors import CameraConfig
+
+from dart_drake.models.objects.registry import parse_instance_id
 
 #: DexArt's camera: 64x64, vertical field of view 69.4 deg.
 DEFAULT_FOV_Y_DEG = 69.4
@@ -94,7 +101,10 @@ class Scenario:
         the same diagram; what the Gymnasium envs use).
       camera: the depth + label camera (Drake's CameraConfig: size, intrinsics,
         pose, renderer). The renderer must be a VTK one.
-      random_seed: the seed of every random choice made from this scenario.
+
+    Invalid values raise ValueError naming the field and the value, at construction
+    and in :func:`load_scenario` (an ``object_instance`` of an unknown family or not of
+    the form ``<family>/<seen|unseen>/<index of 3+ digits>`` included).
     """
 
     plant_config: MultibodyPlantConfig = dc.field(default_factory=default_plant_config)
@@ -106,7 +116,6 @@ class Scenario:
     object_q0: float = math.nan
     object_base: str = "weld"
     camera: CameraConfig = dc.field(default_factory=default_camera)
-    random_seed: int = 0
 
     def __post_init__(self) -> None:
         pc = self.plant_config
@@ -135,8 +144,12 @@ class Scenario:
         if self.object_base == "planar" and not self.object_instance:
             raise ValueError("object_base 'planar' needs an object_instance (the "
                              "placeholder box is welded)")
-        if not isinstance(self.random_seed, int) or self.random_seed < 0:
-            raise ValueError(f"random_seed must be a non-negative int, got {self.random_seed!r}")
+        if self.object_instance:
+            try:
+                parse_instance_id(self.object_instance)
+            except ValueError as err:
+                raise ValueError(f"object_instance {self.object_instance!r} is not an object "
+                                 f"instance id: {err}") from None
 
 
 def load_scenario(filename: str, scenario_name: str | None = None) -> Scenario:

@@ -1,5 +1,7 @@
 """The station: ports, a simulated scripted motion, images, PD tracking, the Scenario."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
@@ -135,14 +137,44 @@ def _far_away():
 
 
 def test_scenario_yaml_round_trip(tmp_path):
-    s = Scenario(random_seed=7, object_q0=0.25)
+    s = Scenario(object_instance="laptop/unseen/050", object_q0=0.25)
     s.camera.width = 128
     f = tmp_path / "scenarios.yaml"
     f.write_text("mine:\n" + "\n".join("  " + line for line in
                                        yaml_dump_typed(s).splitlines()) + "\n")
     loaded = load_scenario(str(f), "mine")
-    assert loaded.random_seed == 7 and loaded.object_q0 == 0.25 and loaded.camera.width == 128
+    assert loaded.object_instance == "laptop/unseen/050"  # any index is an instance
+    assert loaded.object_q0 == 0.25 and loaded.camera.width == 128
     assert yaml_dump_typed(loaded) == yaml_dump_typed(s)
+
+
+@pytest.mark.parametrize("instance_id, match", [
+    ("sofa/seen/003", "category"),  # unknown family
+    ("laptop/seen/7", "look like"),  # index of fewer than 3 digits
+    ("laptop/train/000", "look like"),  # not a split
+    ("Laptop/seen/000", "look like"),
+    ("laptop/seen/000 ", "look like"),
+])
+def test_load_scenario_rejects_a_bad_object_instance(tmp_path, instance_id, match):
+    """A bad object_instance fails when the scenario loads, naming the field and value
+    (not later, when the station is built)."""
+    f = tmp_path / "bad.yaml"
+    f.write_text(f"bad:\n  object_instance: {instance_id!r}\n")
+    for make in (lambda: load_scenario(str(f), "bad"),
+                 lambda: Scenario(object_instance=instance_id)):
+        with pytest.raises(ValueError, match=match) as err:
+            make()
+        assert "object_instance" in str(err.value) and repr(instance_id) in str(err.value)
+
+
+def test_scenario_has_no_seed(tmp_path):
+    """The station is a function of the Scenario; the episode seed is the env's
+    reset(seed), so a YAML ``random_seed`` is an unknown key."""
+    assert "random_seed" not in {f.name for f in dataclasses.fields(Scenario)}
+    f = tmp_path / "seeded.yaml"
+    f.write_text("seeded:\n  random_seed: 7\n")
+    with pytest.raises(RuntimeError, match="random_seed"):
+        load_scenario(str(f), "seeded")
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -150,7 +182,7 @@ def test_scenario_yaml_round_trip(tmp_path):
     ({"object_base": "planar"}, "object_instance"),
     ({"arm_q0": [0.0] * 5}, "arm_q0"),
     ({"hand_q0": [0.0] * 3}, "hand_q0"),
-    ({"random_seed": -1}, "random_seed"),
+    ({"object_instance": "sofa/seen/003"}, "object_instance 'sofa/seen/003'"),
 ])
 def test_scenario_rejects_bad_values(kwargs, match):
     with pytest.raises(ValueError, match=match):
