@@ -1,4 +1,5 @@
-"""Pretraining data capture from the RL env (dart_drake/pretrain_capture.py and
+"""Pretraining data capture from the RL env (dart_drake/pretrain_capture.py,
+dart_drake/pretrain_generate.py and
 scripts/make_pretrain_data.py)."""
 
 from __future__ import annotations
@@ -177,6 +178,7 @@ def test_script_help_lists_every_flag():
 
 
 def test_capture_module_does_not_import_torch():
-    code = ("import sys, dart_drake.pretrain_capture, dart_drake.envs; "
+    code = ("import sys, dart_drake.pretrain_capture, dart_drake.pretrain_generate, "
+            "dart_drake.envs; "
             "sys.exit(int('torch' in sys.modules))")
     assert subprocess.run([sys.executable, "-c", code], timeout=120, cwd=ROOT).returncode == 0

@@ -25,7 +25,7 @@ from dart_drake.ltl.formula import (
     size,
     subformulas,
 )
-from dart_drake.ltl.parser import LtlSyntaxError, parse
+from dart_drake.ltl.parser import MAX_NESTING_DEPTH, LtlSyntaxError, nesting_depth, parse
 from dart_drake.ltl.prefix import OPERATOR_WORDS, from_tokens, tokens
 from dart_drake.ltl.progression import (
     assignments,
@@ -56,7 +56,7 @@ __all__ = [
     "LtlSyntaxError", "Next", "Not", "Or", "Prop", "Until", "Vocabulary",
     "assignments", "children", "clear_caches", "closure", "conj", "disj", "family_propositions",
     "from_tokens", "implies", "instruction_formulas", "instruction_set", "is_co_safe",
-    "max_token_length", "neg",
+    "MAX_NESTING_DEPTH", "max_token_length", "nesting_depth", "neg",
     "normalize", "parse", "progress", "progress_cache_info", "progress_uncached",
     "progress_word", "propositions", "size", "subformulas", "to_dfa", "tokens",
 ]

@@ -8,6 +8,7 @@ from ltl_testlib import any_formulas
 
 from dart_drake.ltl import (
     FALSE,
+    MAX_NESTING_DEPTH,
     TRUE,
     Always,
     And,
@@ -19,6 +20,7 @@ from dart_drake.ltl import (
     Or,
     Prop,
     Until,
+    nesting_depth,
     parse,
 )
 
@@ -125,3 +127,92 @@ def test_nodes_are_frozen_and_hashable() -> None:
     assert {f: 1}[parse("F (a & b)")] == 1
     assert And([a, b]) == And((a, b))        # lists are converted to tuples
     assert parse("a & b") != parse("b & a")  # the AST keeps operand order
+
+
+# ---- nesting limit ------------------------------------------------------------------
+D = MAX_NESTING_DEPTH
+
+
+def _nested(kind: str, depth: int) -> str:
+    """Text nested exactly ``depth`` levels, by one kind of nesting."""
+    if kind == "eventually":
+        return "F " * depth + "a"
+    if kind == "not":
+        return "!" * depth + "a"
+    if kind == "parens":
+        return "(" * depth + "a" + ")" * depth
+    if kind == "until":
+        return " U ".join(["a"] * (depth + 1))
+    if kind == "chain":  # the instructions' shape: F (a & F (a & ... b))
+        assert depth % 2 == 0
+        return "F (a & " * (depth // 2) + "b" + ")" * (depth // 2)
+    if kind == "mixed":
+        assert depth % 2 == 0
+        return "X G " * (depth // 2) + "a"
+    raise ValueError(kind)
+
+
+KINDS = ("eventually", "not", "parens", "until", "chain", "mixed")
+
+
+def test_nesting_depth_counts_levels() -> None:
+    assert nesting_depth("a & b & c | d") == 0
+    assert nesting_depth("F (a & X b)") == 3
+    assert nesting_depth("a U b U c") == 2 and nesting_depth("(a U b) U c") == 2
+    for kind in KINDS:
+        assert nesting_depth(_nested(kind, 10)) == 10, kind
+
+
+def test_committed_instructions_are_far_below_the_limit() -> None:
+    from dart_drake.ltl.tasks import TEMPLATES
+
+    depths = [nesting_depth(t.format(a="a", g="g", s="s", c="c", r="r"))
+              for templates in TEMPLATES.values() for t, _ in templates]
+    assert max(depths) == 12 and 12 * 8 < D
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_formula_at_the_limit_parses_prints_and_progresses(kind: str) -> None:
+    from dart_drake.ltl import normalize, progress, progress_word, tokens
+
+    assert D % 2 == 0
+
+    text = _nested(kind, D)
+    f = parse(text)
+    assert nesting_depth(text) == D
+    assert parse(str(f)) == f
+    normalize(f)
+    assert len(tokens(f)) >= 1
+    # progression still works at the limit and gives the formula's meaning
+    a_then_b = [{"a"}] * (D // 2) + [{"a", "b"}]
+    never_a = [set()] * (D + 2)
+    if kind == "mixed":  # X G X G ... a: a at every step from the second on
+        assert progress_word(f, [{"a"}] * (D + 2)) not in (TRUE, FALSE)
+        assert progress_word(f, never_a) == FALSE
+    elif kind == "chain":  # F (a & F (a & ... F (a & b)))
+        assert progress_word(f, a_then_b) == TRUE
+        assert progress_word(f, [{"a"}] * (D + 2) + [{"b"}]) not in (TRUE, FALSE)
+    elif kind == "eventually":
+        assert progress_word(f, [set(), {"a"}]) == TRUE
+        assert progress_word(f, never_a) not in (TRUE, FALSE)
+    else:  # !^D a (D even), (((a))), a U a U ... a: all mean "a now"
+        assert progress(f, frozenset({"a"})) == TRUE
+        assert progress(f, frozenset()) == FALSE
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_formula_past_the_limit_raises_naming_the_depth(kind: str) -> None:
+    text = _nested(kind, D + 2)
+    with pytest.raises(LtlSyntaxError, match=f"nested {D + 1} levels deep, more than "
+                       f"MAX_NESTING_DEPTH = {D}") as err:
+        parse(text)
+    assert err.value.depth == D + 1 and err.value.text == text
+    assert err.value.token in ("F", "!", "(", "U", "X", "G")
+    assert text[err.value.position] == err.value.token
+
+
+def test_the_issue_example_is_a_syntax_error_not_a_recursion_error() -> None:
+    with pytest.raises(LtlSyntaxError, match="nested 101 levels deep") as err:
+        parse("F " * 2000 + "a")
+    assert err.value.position == 200 and err.value.depth == D + 1 == 101
+    assert LtlSyntaxError("m", 0, "a", "a").depth is None  # ordinary syntax errors
