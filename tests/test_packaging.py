@@ -25,3 +25,9 @@ def test_pyproject_lists_every_package():
     assert set(config["packages"]) == _packages_on_disk()
     assert config["package-dir"]["dart_drake.models"] == "models"
     assert config["package-dir"]["dart_drake.systems"] == "systems"
+
+
+def test_results_holds_outputs_only():
+    """Library code lives in the package (dart_drake/eval/...), CLIs in scripts/;
+    results/ has no Python files (they would not ship in the wheel)."""
+    assert sorted(str(p.relative_to(REPO)) for p in (REPO / "results").rglob("*.py")) == []
