@@ -88,3 +88,9 @@ def test_script_test_mode_replays_the_first_committed_failure():
                            ["episodes"])[0]
     assert f"[1/1] {first['instance_id']} seed {first['seed']}:" in r.stdout
     assert r.stdout.rstrip().endswith("test ok")
+
+
+def test_drake_facing_eval_modules_do_not_import_torch():
+    code = ("import sys, dart_drake.eval.oracle_failures, dart_drake.eval.reward_stages; "
+            "sys.exit(int('torch' in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], timeout=120, cwd=ROOT).returncode == 0
