@@ -6,7 +6,7 @@ from YAML with :func:`load_env_config`; no postponed annotations here, as
 from dataclasses import dataclass, field
 
 from dart_drake.ltl import INSTRUCTION_SETS
-from dart_drake.models.objects.registry import CATEGORIES, SPLITS, parse_instance_id
+from dart_drake.models.objects.registry import CATEGORIES, SPLITS, instance_category
 from dart_drake.systems.command import SafetyConfig
 from dart_drake.systems.point_cloud import AugmentationConfig
 from dart_drake.systems.rewards import RewardConfig
@@ -71,7 +71,7 @@ class EnvConfig:
             raise ValueError(f"instruction_set must be one of {list(INSTRUCTION_SETS)}, "
                              f"got {self.instruction_set!r}")
         for iid in self.instances:
-            if parse_instance_id(iid)[0] != self.family:
+            if instance_category(iid) != self.family:
                 raise ValueError(f"instances: {iid!r} is not a {self.family} instance")
         for name in ("horizon", "num_points", "points_per_finger_link", "camera_size",
                      "max_cached_diagrams", "ltl_max_len"):

@@ -42,6 +42,7 @@ from dart_drake.models.objects import (
 )
 from dart_drake.models.objects.common import Family
 from dart_drake.models.objects.sdf import ModelSpec
+from dart_drake.models.objects.urdf_io import is_urdf_instance_id, registered_asset
 from dart_drake.systems.labels import FUNCTIONAL, OBJECT, label_bodies
 
 FAMILIES: dict[str, Family] = {f.name: f for f in (
@@ -70,6 +71,14 @@ def parse_instance_id(instance_id: str) -> tuple[str, str, int]:
         raise ValueError(f"instance_id must look like 'laptop/seen/007', got {instance_id!r}")
     _check_category(m.group(1))
     return m.group(1), m.group(2), int(m.group(3))
+
+
+def instance_category(instance_id: str) -> str:
+    """The family of a procedural id or of a registered URDF id (``laptop/urdf/<name>``);
+    ValueError naming the id if it is neither."""
+    if is_urdf_instance_id(instance_id):
+        return registered_asset(instance_id).asset.family
+    return parse_instance_id(instance_id)[0]
 
 
 def list_instances(category: str, split: str) -> list[str]:
@@ -195,6 +204,38 @@ class ObjectHandle:
         return [plant.get_body(b) for b in plant.GetBodyIndices(self.model_instance)]
 
 
+def unique_model_name(plant: MultibodyPlant, base_name: str, explicit: bool) -> str:
+    """``base_name``, or with a numeric suffix if the plant has it; an ``explicit`` name
+    that is taken is a ValueError."""
+    if explicit and plant.HasModelInstanceNamed(base_name):
+        raise ValueError(f"name {base_name!r} is already a model instance of this plant")
+    unique, k = base_name, 0
+    while plant.HasModelInstanceNamed(unique):
+        k += 1
+        unique = f"{base_name}_{k}"
+    return unique
+
+
+def attach_base(plant: MultibodyPlant, base_body: Body, X_WO: RigidTransform, floating: bool,
+                base: str, unique: str) -> Joint | None:
+    """Attach an object's base body to the world (see ``add_object``: free with a
+    default pose, a planar joint, or a weld); returns the planar joint or None."""
+    if base not in ("weld", "planar"):
+        raise ValueError(f"base must be 'weld' or 'planar', got {base!r}")
+    if floating:
+        plant.SetDefaultFloatingBaseBodyPose(base_body, X_WO)
+        return None
+    if base == "planar":
+        F = plant.AddFrame(FixedOffsetFrame(f"{unique}_base_plane", plant.world_frame(),
+                                            RigidTransform([0.0, 0.0, X_WO.translation()[2]])))
+        joint = plant.AddJoint(PlanarJoint(f"{unique}_base", F, base_body.body_frame(),
+                                           np.zeros(3)))
+        joint.set_default_pose(*planar_coordinates(F.GetFixedPoseInBodyFrame(), X_WO))
+        return joint
+    plant.WeldFrames(plant.world_frame(), base_body.body_frame(), X_WO)
+    return None
+
+
 def add_object(plant: MultibodyPlant, instance_id: str, X_WO: RigidTransform | None = None,
                scene_graph: SceneGraph | None = None, name: str | None = None,
                base: str = "weld") -> ObjectHandle:
@@ -212,34 +253,25 @@ def add_object(plant: MultibodyPlant, instance_id: str, X_WO: RigidTransform | N
     world-aligned frame at X_WO's height instead of a weld, so one built plant can take
     a new pose per episode: ``handle.set_pose(ctx, X)`` then ``handle.lock_base(ctx)``
     (a locked joint is removed from the dynamics by the discrete SAP solver).
+
+    A registered URDF id (``<family>/urdf/<name>``, ``urdf_io.register_urdf_instance``)
+    is added by ``urdf_object.add_urdf_object`` with the same arguments and handle.
     """
     if base not in ("weld", "planar"):
         raise ValueError(f"base must be 'weld' or 'planar', got {base!r}")
+    if is_urdf_instance_id(instance_id):
+        from dart_drake.models.objects.urdf_object import add_urdf_object
+
+        return add_urdf_object(plant, instance_id, X_WO, scene_graph, name, base)
     category, _, _ = parse_instance_id(instance_id)
     family = FAMILIES[category]
     params = instance_params(instance_id)
-    if name is not None and plant.HasModelInstanceNamed(name):
-        raise ValueError(f"name {name!r} is already a model instance of this plant")
-    base_name = name or model_name(instance_id)
-    unique, k = base_name, 0
-    while plant.HasModelInstanceNamed(unique):
-        k += 1
-        unique = f"{base_name}_{k}"
+    unique = unique_model_name(plant, name or model_name(instance_id), name is not None)
     sdf_text = family.build_model(params, unique).to_sdf()
     (instance,) = Parser(plant).AddModelsFromString(sdf_text, "sdf")
     X_WO = RigidTransform() if X_WO is None else X_WO
     base_body = plant.GetBodyByName(family.base_link, instance)
-    base_joint = None
-    if family.floating:
-        plant.SetDefaultFloatingBaseBodyPose(base_body, X_WO)
-    elif base == "planar":
-        F = plant.AddFrame(FixedOffsetFrame(f"{unique}_base_plane", plant.world_frame(),
-                                            RigidTransform([0.0, 0.0, X_WO.translation()[2]])))
-        base_joint = plant.AddJoint(PlanarJoint(f"{unique}_base", F, base_body.body_frame(),
-                                                np.zeros(3)))
-        base_joint.set_default_pose(*planar_coordinates(F.GetFixedPoseInBodyFrame(), X_WO))
-    else:
-        plant.WeldFrames(plant.world_frame(), base_body.body_frame(), X_WO)
+    base_joint = attach_base(plant, base_body, X_WO, family.floating, base, unique)
     joint = plant.GetJointByName(family.joint_name, instance)
     q_start, q_goal = family.joint_targets(params)
     joint.set_default_angle(q_start)
