@@ -5,6 +5,7 @@ Drake-free: yourdfpy, trimesh, numpy and the standard library's XML writer."""
 from __future__ import annotations
 
 import copy
+import hashlib
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -151,13 +152,22 @@ def _axis_inertia(inertial: yourdfpy.Inertial | None, axis: np.ndarray) -> float
     return float(axis @ i_o @ axis)
 
 
+def _obj_has_normals(path: Path) -> bool:
+    with open(path, errors="replace") as f:
+        return any(line.startswith("vn ") for line in f)
+
+
 def _drake_mesh(path: Path, out_dir: Path) -> Path:
-    if path.suffix.lower() in DRAKE_MESHES:
+    """``path`` itself for an OBJ with normals; otherwise an OBJ copy with normals (the
+    VTK renderer refuses OBJ files without normals; Drake reads no STL/DAE/PLY)."""
+    if path.suffix.lower() in DRAKE_MESHES and _obj_has_normals(path):
         return path.resolve()
-    target = out_dir / "meshes" / (path.stem + ".obj")
+    digest = hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:8]
+    target = out_dir / "meshes" / f"{path.stem}-{digest}.obj"
     target.parent.mkdir(parents=True, exist_ok=True)
     mesh = trimesh.load(str(path), force="mesh")
-    target.write_text(trimesh.exchange.obj.export_obj(mesh, include_texture=False))
+    target.write_text(trimesh.exchange.obj.export_obj(mesh, include_normals=True,
+                                                      include_texture=False))
     return target.resolve()
 
 
@@ -176,7 +186,7 @@ def _scale_geometry(item, s: float, files: dict[str, Path], out_dir: Path) -> No
     elif g.mesh is not None:
         scale = 1.0 if g.mesh.scale is None else np.asarray(g.mesh.scale, float)
         g.mesh.scale = np.broadcast_to(scale * s, 3).copy()
-        g.mesh.filename = "file://" + str(_drake_mesh(files[g.mesh.filename], out_dir))
+        g.mesh.filename = str(_drake_mesh(files[g.mesh.filename], out_dir))
 
 
 def _inertials(checked: CheckedAsset, robot) -> None:
@@ -246,6 +256,8 @@ def write_drake_urdf(checked: CheckedAsset, out_dir: Path, root: str) -> Path:
     tree = ET.fromstring(text)
     tree.set("name", f"{checked.asset.family}_urdf_{checked.asset.name}")
     mu = f"{checked.asset.mu:.9g}"
+    for mesh in tree.iter("mesh"):  # absolute file URIs: Drake parses the text as a string
+        mesh.set("filename", Path(mesh.get("filename")).resolve().as_uri())
     for col in tree.iter("collision"):
         props = ET.SubElement(col, f"{{{DRAKE_NS}}}proximity_properties")
         for tag in ("mu_dynamic", "mu_static"):

@@ -38,17 +38,21 @@ import numpy as np
 import trimesh
 
 from dart_drake.models.objects.sdf import Link, ModelSpec, Part
+from dart_drake.models.objects.sdf import _e as sdf_sci
+from dart_drake.models.objects.sdf import _f as sdf_fixed
 from dart_drake.models.objects.urdf_io import ASSET_FILE, NAME_RE, UrdfAsset
 
 #: tessellation of exported capsules: (segments around the axis, rings per hemisphere).
 CAPSULE_COUNT = (32, 8)
+INERTIA_ENTRIES = {"ixx": (0, 0), "ixy": (0, 1), "ixz": (0, 2), "iyy": (1, 1),
+                   "iyz": (1, 2), "izz": (2, 2)}
 #: rad/s (m/s for a prismatic joint) written as the passive joint's URDF velocity limit.
 PASSIVE_VELOCITY_LIMIT = 1000.0
 
 
 def _f(v: float) -> str:
-    s = f"{float(v):.9g}"
-    return "0" if s in ("-0", "0") else s
+    """Lengths, angles, masses: the SDFormat writer's 6 decimals (same values in Drake)."""
+    return sdf_fixed(v)
 
 
 def _v(values) -> str:
@@ -67,7 +71,7 @@ def _capsule_file(part: Part, mesh_dir: Path) -> str:
     path = mesh_dir / name
     if not path.exists():
         mesh_dir.mkdir(parents=True, exist_ok=True)
-        text = trimesh.exchange.obj.export_obj(capsule_mesh(r, length), include_normals=False,
+        text = trimesh.exchange.obj.export_obj(capsule_mesh(r, length), include_normals=True,
                                                include_color=False, include_texture=False)
         path.write_text(text)
     return f"meshes/{name}"
@@ -90,9 +94,9 @@ def _link_urdf(link: Link, mesh_dir: Path) -> list[str]:
            "    <inertial>",
            f'      <origin xyz="{_v(com)}" rpy="0 0 0"/>',
            f'      <mass value="{_f(link.mass)}"/>',
-           f'      <inertia ixx="{_f(inertia[0, 0])}" ixy="{_f(inertia[0, 1])}" '
-           f'ixz="{_f(inertia[0, 2])}" iyy="{_f(inertia[1, 1])}" iyz="{_f(inertia[1, 2])}" '
-           f'izz="{_f(inertia[2, 2])}"/>',
+           "      <inertia " + " ".join(
+               f'{k}="{sdf_sci(inertia[i, j])}"' for k, (i, j) in INERTIA_ENTRIES.items())
+           + "/>",
            "    </inertial>"]
     for i, p in enumerate(link.parts):
         origin = f'<origin xyz="{_v(p.xyz)}" rpy="{_v(p.rpy)}"/>'

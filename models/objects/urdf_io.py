@@ -199,7 +199,10 @@ def check_asset(asset: UrdfAsset) -> CheckedAsset:
         raise ValueError(f"urdf: no such file {str(path)!r}")
     urdf = yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False,
                               build_collision_scene_graph=False)
-    errors = [e for e in (urdf.errors or []) if "velocity" not in str(e)]
+    urdf.validate()
+    # PartNet-Mobility writes <limit lower upper> without effort/velocity: tolerated.
+    errors = [str(e) for e in urdf.errors if not re.search(
+        r"<limit> of joint is missing attribute '(effort|velocity)'", str(e))]
     if errors:
         raise ValueError(f"urdf {str(path)!r} is invalid: {errors}")
     meshes = {}
