@@ -31,7 +31,6 @@ axis is unchanged. The root link (``base``) is the object frame.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np

@@ -43,7 +43,6 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
-import trimesh
 import yourdfpy
 
 from dart_drake.models.objects.urdf_convert import functional_centre, write_drake_urdf

@@ -56,20 +56,21 @@ def write_partnet_box(folder: Path) -> Path:
     axis_m = R_UP.T @ np.array([0.0, 1.0, 0.0])
     button_axis_m = R_UP.T @ np.array([0.0, -1.0, 0.0])
 
-    def link(name, mesh, origin=(0.0, 0.0, 0.0)):
-        g = (f'<origin xyz="{_fmt(origin)}"/><geometry><mesh filename="textured_objs/{mesh}"/>'
-             "</geometry>")
-        return (f'<link name="{name}"><visual name="{name}-v">{g}</visual>'
-                f"<collision>{g}</collision></link>")
+    def geom(tag, mesh, origin=(0.0, 0.0, 0.0)):
+        return (f'<{tag}><origin xyz="{_fmt(origin)}"/><geometry>'
+                f'<mesh filename="textured_objs/{mesh}"/></geometry></{tag}>')
+
+    def link(name, mesh):
+        return f'<link name="{name}">{geom("visual", mesh)}{geom("collision", mesh)}</link>'
 
     text = f"""<?xml version="1.0"?>
 <robot name="partnet_box">
   <link name="base"/>
   {link("link_0", "original-1.obj")}
   <link name="link_1">
-    <visual><origin xyz="{_fmt(-hinge_m)}"/><geometry><mesh filename="textured_objs/original-2.obj"/></geometry></visual>
-    <collision><origin xyz="{_fmt(-hinge_m)}"/><geometry><mesh filename="textured_objs/original-2.obj"/></geometry></collision>
-    <visual><origin xyz="{_fmt(-hinge_m)}"/><geometry><mesh filename="textured_objs/original-3.stl"/></geometry></visual>
+    {geom("visual", "original-2.obj", -hinge_m)}
+    {geom("collision", "original-2.obj", -hinge_m)}
+    {geom("visual", "original-3.stl", -hinge_m)}
   </link>
   {link("link_2", "original-4.obj")}
   <joint name="joint_0" type="revolute">
