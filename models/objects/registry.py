@@ -42,7 +42,7 @@ from dart_drake.models.objects import (
 )
 from dart_drake.models.objects.common import Family
 from dart_drake.models.objects.sdf import ModelSpec
-from dart_drake.models.objects.urdf_io import is_urdf_instance_id, registered_asset
+from dart_drake.models.objects.urdf_instances import is_urdf_instance_id, registered_asset
 from dart_drake.systems.labels import FUNCTIONAL, OBJECT, label_bodies
 
 FAMILIES: dict[str, Family] = {f.name: f for f in (

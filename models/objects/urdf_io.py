@@ -64,7 +64,8 @@ def _vec3(name: str, value) -> tuple[float, float, float]:
 
 @dataclass
 class UrdfAsset:
-    """A user URDF as an instance of ``family`` (instance id ``<family>/urdf/<name>``).
+    """A user URDF as an instance of ``family`` (instance id ``<family>/urdf/<index>``,
+    ``urdf_instances.register_urdf_instance``; ``name`` names the Drake model and files).
 
     ``urdf``: path of the URDF (relative paths are relative to the asset JSON when read
     with :func:`load_asset`). ``package_dirs``: ``package://NAME`` -> folder, for meshes
@@ -89,6 +90,8 @@ class UrdfAsset:
     mu: float = 0.9
     damping: float | None = None
     package_dirs: dict[str, str] = field(default_factory=dict)
+    #: the id's index (``<family>/urdf/<index:03d>``); None: the next free one.
+    index: int | None = None
     #: the procedural instance an exported asset came from ("" for user assets).
     source_instance: str = ""
 
@@ -113,12 +116,11 @@ class UrdfAsset:
             v = float(getattr(self, key))
             if not np.isfinite(v) or v <= 0.0:
                 raise ValueError(f"{key} must be a positive number, got {getattr(self, key)!r}")
+        if self.index is not None and (isinstance(self.index, bool) or int(self.index) !=
+                                       self.index or self.index < 0):
+            raise ValueError(f"index must be a non-negative integer, got {self.index!r}")
         if self.damping is not None and self.damping < 0.0:
             raise ValueError(f"damping must be >= 0, got {self.damping!r}")
-
-    @property
-    def instance_id(self) -> str:
-        return f"{self.family}/urdf/{self.name}"
 
     def to_json(self) -> str:
         data = {"format": ASSET_FORMAT, "version": ASSET_VERSION, **asdict(self)}
@@ -282,84 +284,3 @@ def asset_digest(asset: UrdfAsset) -> str:
     h.update(Path(asset.urdf).read_bytes())
     return h.hexdigest()[:16]
 
-
-# ---- registered instances (``<family>/urdf/<name>``) -----------------------------------
-URDF_ID_RE = re.compile(r"^([a-z]+)/urdf/([A-Za-z0-9_.-]+)$")
-#: os.pathsep-separated asset records (files or folders) registered on first lookup, so
-#: worker processes started with ``spawn`` (Ray, SubprocVecEnv) see the parent's assets.
-ASSETS_ENV = "DART_DRAKE_URDF_ASSETS"
-CACHE_ENV = "DART_DRAKE_URDF_CACHE"
-
-
-@dataclass(frozen=True)
-class RegisteredAsset:
-    checked: CheckedAsset
-    drake_urdf: Path
-
-    @property
-    def asset(self) -> UrdfAsset:
-        return self.checked.asset
-
-
-_REGISTERED: dict[str, RegisteredAsset] = {}
-
-
-def cache_dir() -> Path:
-    """Where converted URDFs go: ``$DART_DRAKE_URDF_CACHE`` or ``~/.cache/dart_drake/urdf``."""
-    import os
-
-    return Path(os.environ.get(CACHE_ENV) or Path.home() / ".cache" / "dart_drake" / "urdf")
-
-
-def register_urdf_instance(asset: UrdfAsset | str | Path, out_dir: str | Path | None = None,
-                           categories: tuple[str, ...] | None = None) -> str:
-    """Check and convert an asset (an :class:`UrdfAsset` or the path of its JSON record)
-    and make its id ``<family>/urdf/<name>`` usable wherever instance ids are
-    (``add_object``, ``EnvConfig.instances``, ``Scenario.object_instance``). Returns the
-    id. Registering the same id again replaces it. ``out_dir``: the converted files'
-    folder (default ``cache_dir()/<name>-<digest>``); ``categories``: the known families
-    (the registry passes its own)."""
-    if not isinstance(asset, UrdfAsset):
-        asset = load_asset(asset)
-    if categories is None:
-        from dart_drake.models.objects.registry import CATEGORIES as categories
-    if asset.family not in categories:
-        raise ValueError(f"family must be one of {list(categories)}, got {asset.family!r}")
-    checked = check_asset(asset)
-    out = Path(out_dir) if out_dir is not None else (
-        cache_dir() / f"{asset.family}_{asset.name}-{asset_digest(asset)}")
-    _REGISTERED[asset.instance_id] = RegisteredAsset(checked, convert_for_drake(checked, out))
-    return asset.instance_id
-
-
-def _register_from_env() -> None:
-    import os
-
-    for entry in filter(None, os.environ.get(ASSETS_ENV, "").split(os.pathsep)):
-        asset = load_asset(entry)
-        if asset.instance_id not in _REGISTERED:
-            register_urdf_instance(asset)
-
-
-def is_urdf_instance_id(instance_id: str) -> bool:
-    """True for ids of the ``<family>/urdf/<name>`` form (registered or not)."""
-    return URDF_ID_RE.match(instance_id) is not None
-
-
-def registered_asset(instance_id: str) -> RegisteredAsset:
-    """The registered asset of a URDF id; ValueError naming the id if unknown."""
-    if URDF_ID_RE.match(instance_id) is None:
-        raise ValueError(f"a URDF instance id looks like 'laptop/urdf/<name>', got "
-                         f"{instance_id!r}")
-    if instance_id not in _REGISTERED:
-        _register_from_env()
-    if instance_id not in _REGISTERED:
-        raise ValueError(f"URDF instance {instance_id!r} is not registered (call "
-                         f"register_urdf_instance or list its record in ${ASSETS_ENV}); "
-                         f"registered: {sorted(_REGISTERED)}")
-    return _REGISTERED[instance_id]
-
-
-def registered_instances(family: str | None = None) -> list[str]:
-    _register_from_env()
-    return sorted(i for i in _REGISTERED if family is None or i.startswith(family + "/"))

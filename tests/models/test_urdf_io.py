@@ -14,7 +14,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 from urdf_testlib import BODY, HINGE_O, UPPER, write_partnet_box
 
-from dart_drake.models.objects import urdf_io
+from dart_drake.models.objects import urdf_instances, urdf_io
 from dart_drake.models.objects.registry import (
     CATEGORIES,
     FAMILIES,
@@ -25,7 +25,8 @@ from dart_drake.models.objects.registry import (
 )
 from dart_drake.models.objects.urdf_check import roundtrip
 from dart_drake.models.objects.urdf_export import export_urdf
-from dart_drake.models.objects.urdf_io import UrdfAsset, load_asset, register_urdf_instance
+from dart_drake.models.objects.urdf_instances import register_urdf_instance
+from dart_drake.models.objects.urdf_io import UrdfAsset, load_asset
 from dart_drake.systems.labels import FUNCTIONAL, OBJECT
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "export_urdf.py"
@@ -78,8 +79,10 @@ def test_roundtrip_detects_a_changed_axis(tmp_path):
 def test_exported_asset_imports_back(iid, tmp_path):
     export_urdf(iid, tmp_path / "export", name=f"back_{iid.replace('/', '_')}")
     uid = register_urdf_instance(tmp_path / "export", out_dir=tmp_path / "drake")
-    assert uid == f"{iid.split('/')[0]}/urdf/back_{iid.replace('/', '_')}"
+    assert uid.startswith(f"{iid.split('/')[0]}/urdf/")
     assert instance_category(uid) == iid.split("/")[0]
+    # registering the same asset again keeps its id
+    assert register_urdf_instance(tmp_path / "export", out_dir=tmp_path / "drake") == uid
     a, b = MultibodyPlant(0.0), MultibodyPlant(0.0)
     ha, hb = add_object(a, iid), add_object(b, uid)
     a.Finalize()
@@ -106,8 +109,8 @@ def _partnet_asset(tmp_path, name="pn_box", **kw) -> UrdfAsset:
 
 
 def test_partnet_asset_becomes_an_instance(tmp_path):
-    uid = register_urdf_instance(_partnet_asset(tmp_path), out_dir=tmp_path / "drake")
-    assert uid == "box/urdf/pn_box"
+    uid = register_urdf_instance(_partnet_asset(tmp_path, index=41), out_dir=tmp_path / "drake")
+    assert uid == "box/urdf/041"
     # the STL (and the OBJs without normals) were converted to OBJ with normals
     converted = sorted(p.name.split("-")[0] + "-" + p.name.split("-")[1]
                        for p in (tmp_path / "drake" / "meshes").glob("*.obj"))
@@ -170,20 +173,24 @@ def test_missing_mesh_and_bad_fields(tmp_path):
     with pytest.raises(ValueError, match="chair"):
         register_urdf_instance(UrdfAsset(family="chair", urdf=asset.urdf, name="c",
                                          functional_joint="joint_0"))
-    with pytest.raises(ValueError, match="box/urdf/never_registered"):
-        add_object(MultibodyPlant(0.0), "box/urdf/never_registered")
+    with pytest.raises(ValueError, match="box/urdf/999"):
+        add_object(MultibodyPlant(0.0), "box/urdf/999")
+    with pytest.raises(ValueError, match="index"):
+        UrdfAsset(family="box", urdf="x.urdf", name="a", functional_joint="j", index=-1)
 
 
 def test_scale_and_record_from_environment(tmp_path, monkeypatch):
-    asset = _partnet_asset(tmp_path, name="pn_half", scale=0.5)
+    asset = _partnet_asset(tmp_path, name="pn_half", scale=0.5, index=7)
     record = tmp_path / "asset" / urdf_io.ASSET_FILE
     record.write_text(asset.to_json())
     assert load_asset(tmp_path / "asset") == asset
-    monkeypatch.setattr(urdf_io, "_REGISTERED", {})
-    monkeypatch.setenv(urdf_io.ASSETS_ENV, str(record))
-    monkeypatch.setenv(urdf_io.CACHE_ENV, str(tmp_path / "cache"))
+    # a process that never registered it (a spawned worker) finds it through the variable
+    monkeypatch.setattr(urdf_instances, "_REGISTERED", {})
+    monkeypatch.setenv(urdf_instances.ASSETS_ENV, str(record))
+    monkeypatch.setenv(urdf_instances.CACHE_ENV, str(tmp_path / "cache"))
+    assert urdf_instances.registered_urdf_instances("box") == ["box/urdf/007"]
     plant = MultibodyPlant(0.0)
-    h = add_object(plant, "box/urdf/pn_half")
+    h = add_object(plant, "box/urdf/007")
     plant.Finalize()
     ctx = plant.CreateDefaultContext()
     X_WJ = h.joint.frame_on_child().CalcPoseInWorld(ctx)
@@ -199,7 +206,7 @@ def test_partnet_asset_env_episode(tmp_path):
 
     uid = register_urdf_instance(_partnet_asset(tmp_path, name="pn_env"),
                                  out_dir=tmp_path / "drake")
-    with pytest.raises(ValueError, match="pn_env"):
+    with pytest.raises(ValueError, match=uid):
         EnvConfig(family="laptop", instances=[uid])
     env = make_env("box", instances=[uid], horizon=20)
     obs, info = env.reset(seed=0)
