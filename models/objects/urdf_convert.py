@@ -220,7 +220,7 @@ def _build_robot(checked: CheckedAsset, out_dir: Path, root: str):
         if j.limit is not None and j.limit.effort is None:
             j.limit.effort = 0.0
         damping = a.damping
-        if damping is None and (j.dynamics is None or not j.dynamics.damping):
+        if damping is None and (j.dynamics is None or not float(j.dynamics.damping or 0.0)):
             moved = [by_name[n] for n in _moving_links(robot, j.child)]
             if all(lk.inertial is None for lk in moved):
                 raise ValueError(f"joint {j.name!r}: its child link {j.child!r} has no mass "

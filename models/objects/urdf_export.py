@@ -9,7 +9,7 @@
                           q_goal, grasp point): ``urdf_io.load_asset`` reads it back
 
 Boxes, cylinders and spheres stay URDF primitives; capsules become closed triangle
-meshes (``trimesh.creation.capsule``, 32 segments around, 8 rings per hemisphere), used
+meshes (``trimesh.creation.capsule`` with ``count=CAPSULE_COUNT``), used
 as visual and collision geometry (a capsule mesh is convex, so Drake's convex-hull
 treatment of meshes for point contact is exact up to the tessellation). Inertials are
 the procedural model's own (``Link.mass_properties``), so the exported model has the
@@ -41,8 +41,8 @@ from dart_drake.models.objects.sdf import _e as sdf_sci
 from dart_drake.models.objects.sdf import _f as sdf_fixed
 from dart_drake.models.objects.urdf_io import ASSET_FILE, NAME_RE, UrdfAsset
 
-#: tessellation of exported capsules: (segments around the axis, rings per hemisphere).
-CAPSULE_COUNT = (32, 8)
+#: tessellation of exported capsules (trimesh's ``count``: around the axis, along it).
+CAPSULE_COUNT = (32, 16)
 INERTIA_ENTRIES = {"ixx": (0, 0), "ixy": (0, 1), "ixz": (0, 2), "iyy": (1, 1),
                    "iyz": (1, 2), "izz": (2, 2)}
 #: rad/s (m/s for a prismatic joint) written as the passive joint's URDF velocity limit.
@@ -61,7 +61,7 @@ def _v(values) -> str:
 def capsule_mesh(radius: float, length: float) -> trimesh.Trimesh:
     """A closed capsule mesh along local z, centred, ``length`` between the cap centres."""
     return trimesh.creation.capsule(height=length, radius=radius,
-                                    count=[CAPSULE_COUNT[0], 2 * CAPSULE_COUNT[1]])
+                                    count=list(CAPSULE_COUNT))
 
 
 def _capsule_file(part: Part, mesh_dir: Path) -> str:

@@ -50,6 +50,15 @@ def cache_dir() -> Path:
     return Path(os.environ.get(CACHE_ENV) or Path.home() / ".cache" / "dart_drake" / "urdf")
 
 
+def family_joint_kind(family: str) -> str:
+    """``"revolute"`` or ``"prismatic"``: the kind of joint the family's task drives (that
+    of its procedural model)."""
+    from dart_drake.models.objects.registry import instance_model
+    from dart_drake.models.objects.urdf_export import joint_type
+
+    return joint_type(instance_model(f"{family}/seen/000"))
+
+
 def _index_for(asset: UrdfAsset) -> int:
     """The asset's own index; else the id it already has (same family and name); else the
     next free index of its family."""
@@ -80,6 +89,11 @@ def register_urdf_instance(asset: UrdfAsset | str | Path, out_dir: str | Path | 
     asset = replace(asset, index=_index_for(asset))
     instance_id = f"{asset.family}/{URDF_SPLIT}/{asset.index:03d}"
     checked = check_asset(asset)
+    kind = "prismatic" if checked.joint_type == "prismatic" else "revolute"
+    family_kind = family_joint_kind(asset.family)
+    if kind != family_kind:
+        raise ValueError(f"functional_joint {asset.functional_joint!r} is {checked.joint_type}; "
+                         f"the {asset.family} task drives a {family_kind} joint")
     out = Path(out_dir) if out_dir is not None else (
         cache_dir() / f"{asset.family}_{asset.name}-{asset_digest(asset)}")
     _REGISTERED[instance_id] = RegisteredAsset(instance_id, checked,

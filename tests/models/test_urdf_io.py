@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import trimesh
 import yourdfpy
 from pydrake.geometry import SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
@@ -49,6 +50,12 @@ def test_export_roundtrip(iid, tmp_path):
     want = {f"meshes/capsule_r{p.size[0]:.6f}_l{p.size[1]:.6f}.obj"
             for link in spec.links for p in link.parts if p.kind == "capsule"}
     assert meshes == want and all((tmp_path / m).is_file() for m in meshes)
+    for m in meshes:
+        mesh = trimesh.load(str(tmp_path / m), force="mesh")
+        r, length = (float(x[1:]) for x in Path(m).stem.split("_")[1:])
+        assert mesh.is_watertight and mesh.is_convex
+        assert np.allclose(mesh.bounds, [[-r, -r, -length / 2 - r], [r, r, length / 2 + r]],
+                           atol=1e-6)
     # Drake and yourdfpy agree with the procedural model at four joint positions
     r = roundtrip(iid, path)
     assert r.yourdfpy_valid
@@ -154,6 +161,7 @@ def test_partnet_asset_becomes_an_instance(tmp_path):
     ({"q_goal": 3.0}, "q_goal"),
     ({"functional_links": ("link_7",)}, "link_7"),
     ({"grasp_link": "nope"}, "nope"),
+    ({"functional_joint": "joint_2"}, "prismatic"),   # the box task drives a revolute joint
 ])
 def test_partnet_asset_errors_name_the_value(tmp_path, change, message):
     asset = _partnet_asset(tmp_path)
