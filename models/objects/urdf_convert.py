@@ -5,6 +5,7 @@ Drake-free: yourdfpy, trimesh, numpy and the standard library's XML writer."""
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -25,6 +26,13 @@ DRAKE_MESHES = (".obj",)
 DAMPING_TAU, DAMPING_MIN = 0.1, 0.02
 
 
+@functools.lru_cache(maxsize=256)
+def _load_mesh(path: str, mtime_ns: int) -> trimesh.Trimesh:
+    """A mesh file as one Trimesh (cached per file version: checking an asset reads each
+    file a few times; callers copy before changing it)."""
+    return trimesh.load(path, force="mesh")
+
+
 def _primitive(geometry: yourdfpy.Geometry, files: dict[str, Path]) -> trimesh.Trimesh | None:
     if geometry.box is not None:
         return trimesh.creation.box(extents=np.asarray(geometry.box.size, float))
@@ -34,7 +42,8 @@ def _primitive(geometry: yourdfpy.Geometry, files: dict[str, Path]) -> trimesh.T
     if geometry.sphere is not None:
         return trimesh.creation.icosphere(subdivisions=2, radius=geometry.sphere.radius)
     if geometry.mesh is not None:
-        mesh = trimesh.load(str(files[geometry.mesh.filename]), force="mesh")
+        path = files[geometry.mesh.filename]
+        mesh = _load_mesh(str(path), path.stat().st_mtime_ns).copy()
         scale = geometry.mesh.scale
         if scale is not None:
             mesh.apply_scale(np.broadcast_to(np.asarray(scale, float), 3))
