@@ -224,6 +224,8 @@ def _build_robot(checked: CheckedAsset, out_dir: Path, root: str):
             continue
         if j.type == "prismatic":
             j.limit.lower, j.limit.upper = checked.lower, checked.upper
+        if j.type == "continuous":
+            j.limit = None  # URDF: no limits (Drake would read lower/upper if present)
         if j.limit is not None and j.limit.velocity is None:
             j.limit.velocity = 1000.0
         if j.limit is not None and j.limit.effort is None:

@@ -249,3 +249,23 @@ def test_script_refuses_unknown_instance(capsys):
     with pytest.raises(SystemExit) as e:
         script.main(["chair/seen/000", "--out", "x"])
     assert e.value.code != 0 and "chair" in capsys.readouterr().err
+
+
+def test_continuous_joint_and_package_uris(tmp_path):
+    asset = _partnet_asset(tmp_path, name="pn_cont")
+    urdf = Path(asset.urdf)
+    text = urdf.read_text().replace('type="revolute"', 'type="continuous"')
+    urdf.write_text(text.replace('filename="textured_objs/', 'filename="package://pn/'))
+    with pytest.raises(ValueError, match="continuous"):
+        register_urdf_instance(asset, out_dir=tmp_path / "drake")
+    with pytest.raises(ValueError, match="original-1.obj"):  # package 'pn' is nowhere
+        register_urdf_instance(UrdfAsset(**{**asset.__dict__, "q_start": 0.0, "q_goal": 1.5}),
+                               out_dir=tmp_path / "drake")
+    asset = UrdfAsset(**{**asset.__dict__, "q_start": 0.0, "q_goal": 1.5,
+                         "package_dirs": {"pn": str(urdf.parent / "textured_objs")}})
+    uid = register_urdf_instance(asset, out_dir=tmp_path / "drake")
+    plant = MultibodyPlant(0.0)
+    h = add_object(plant, uid)
+    plant.Finalize()
+    assert (h.q_start, h.q_goal) == (0.0, 1.5)
+    assert h.joint.position_upper_limits()[0] == np.inf
