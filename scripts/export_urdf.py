@@ -62,10 +62,10 @@ def export_and_check(instance_ids: list[str], out: Path, check: bool) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)  # (imports after parsing: --help answers at once)
-    from dart_drake.models.objects.registry import CATEGORIES, parse_instance_id
+    from dart_drake.models.objects.registry import categories, parse_instance_id
 
     if args.test:
-        ids = args.instances or [f"{c}/seen/000" for c in CATEGORIES]
+        ids = args.instances or [f"{c}/seen/000" for c in categories()]
         with tempfile.TemporaryDirectory() as tmp:
             return export_and_check(ids, Path(tmp), check=True)
     if not args.instances:

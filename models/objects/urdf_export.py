@@ -156,7 +156,7 @@ def export_urdf(instance_id: str, out_dir: str | Path, name: str | None = None) 
     (the asset record import reads back; its instance id is ``<family>/urdf/<name>``,
     ``name`` defaulting to the id with '_'). Returns the URDF path."""
     from dart_drake.models.objects.registry import (
-        FAMILIES,
+        family_model,
         instance_model,
         instance_params,
         model_name,
@@ -169,7 +169,7 @@ def export_urdf(instance_id: str, out_dir: str | Path, name: str | None = None) 
         raise ValueError(f"name must match {NAME_RE.pattern}, got {name!r}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    family = FAMILIES[category]
+    family = family_model(category)
     model = instance_model(instance_id, name)
     urdf_path = out_dir / f"{name}.urdf"
     urdf_path.write_text(model_to_urdf(model, out_dir))

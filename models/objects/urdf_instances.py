@@ -1,7 +1,8 @@
 """Registered URDF instances: ``register_urdf_instance(asset)`` checks and converts a
-:class:`UrdfAsset` once and makes its id ``<family>/urdf/<index:03d>`` usable wherever
-instance ids are (``add_object``, ``EnvConfig.instances``, ``Scenario.object_instance``).
-Drake-free (``urdf_object.py`` adds a registered asset to a plant).
+:class:`UrdfAsset` once and registers its id ``<family>/urdf/<index:03d>`` with the object
+registry (``registry.register_instance`` with the ``InstanceSource`` of
+``urdf_object.urdf_source``), so it works wherever instance ids do (``add_object``,
+``EnvConfig.instances``, ``Scenario.object_instance``, ``list_instances(family, "urdf")``).
 
 Registration is per process. Worker processes started with ``spawn`` (Ray,
 SubprocVecEnv) do not inherit it: list the asset records in ``$DART_DRAKE_URDF_ASSETS``
@@ -82,8 +83,13 @@ def register_urdf_instance(asset: UrdfAsset | str | Path, out_dir: str | Path | 
     (default: the object registry's)."""
     if not isinstance(asset, UrdfAsset):
         asset = load_asset(asset)
+    from dart_drake.models.objects.registry import register_instance
+    from dart_drake.models.objects.urdf_object import urdf_source
+
     if categories is None:
-        from dart_drake.models.objects.registry import CATEGORIES as categories
+        from dart_drake.models.objects.registry import categories as known
+
+        categories = known()
     if asset.family not in categories:
         raise ValueError(f"family must be one of {list(categories)}, got {asset.family!r}")
     asset = replace(asset, index=_index_for(asset))
@@ -96,12 +102,14 @@ def register_urdf_instance(asset: UrdfAsset | str | Path, out_dir: str | Path | 
                          f"the {asset.family} task drives a {family_kind} joint")
     out = Path(out_dir) if out_dir is not None else (
         cache_dir() / f"{asset.family}_{asset.name}-{asset_digest(asset)}")
-    _REGISTERED[instance_id] = RegisteredAsset(instance_id, checked,
-                                               convert_for_drake(checked, out))
+    reg = RegisteredAsset(instance_id, checked, convert_for_drake(checked, out))
+    register_instance(instance_id, urdf_source(reg), replace=True)
+    _REGISTERED[instance_id] = reg
     return instance_id
 
 
-def _register_from_env() -> None:
+def register_listed_assets() -> None:
+    """Register the records listed in ``$DART_DRAKE_URDF_ASSETS`` not registered yet."""
     for entry in filter(None, os.environ.get(ASSETS_ENV, "").split(os.pathsep)):
         asset = load_asset(entry)
         if asset.index is None:
@@ -122,7 +130,7 @@ def registered_asset(instance_id: str) -> RegisteredAsset:
         raise ValueError(f"a URDF instance id looks like 'laptop/urdf/000', got "
                          f"{instance_id!r}")
     if instance_id not in _REGISTERED:
-        _register_from_env()
+        register_listed_assets()
     if instance_id not in _REGISTERED:
         raise ValueError(f"URDF instance {instance_id!r} is not registered (call "
                          f"register_urdf_instance or list its record in ${ASSETS_ENV}); "
@@ -132,5 +140,5 @@ def registered_asset(instance_id: str) -> RegisteredAsset:
 
 def registered_urdf_instances(family: str | None = None) -> list[str]:
     """The registered URDF ids (of one family, or all), including ``$DART_DRAKE_URDF_ASSETS``."""
-    _register_from_env()
+    register_listed_assets()
     return sorted(i for i in _REGISTERED if family is None or i.split("/")[0] == family)

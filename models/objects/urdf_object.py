@@ -1,27 +1,19 @@
-"""Add a registered URDF instance (``<family>/urdf/<index>``) to a plant as the same
-:class:`ObjectHandle` a procedural instance gives (``registry.add_object`` dispatches
-here for URDF ids)."""
+"""The registry's ``InstanceSource`` of a registered URDF asset: ``add_object`` adds the
+converted URDF with it and returns the same :class:`ObjectHandle` as for a procedural
+instance (base body: the ``object_frame`` link; grasp frame: ``grasp_point``; ``params``:
+the :class:`CheckedAsset`)."""
 
 from __future__ import annotations
 
 import re
 
-from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex
 
-from dart_drake.models.objects.registry import (
-    FAMILIES,
-    ObjectHandle,
-    attach_base,
-    model_name,
-    unique_model_name,
-)
-from dart_drake.models.objects.urdf_instances import RegisteredAsset, registered_asset
+from dart_drake.models.objects.registry import InstanceSource, family_model
+from dart_drake.models.objects.urdf_instances import RegisteredAsset
 from dart_drake.models.objects.urdf_io import ROOT_LINK
-from dart_drake.systems.labels import FUNCTIONAL, OBJECT, label_bodies
 
 GRASP_FRAME = "grasp_point"
 
@@ -43,31 +35,14 @@ def add_urdf_model(parser: Parser, reg: RegisteredAsset, name: str) -> ModelInst
     return instance
 
 
-def add_urdf_object(plant: MultibodyPlant, instance_id: str, X_WO: RigidTransform | None = None,
-                    scene_graph: SceneGraph | None = None, name: str | None = None,
-                    base: str = "weld") -> ObjectHandle:
-    """``add_object`` for a URDF instance: same arguments, same handle. The object frame
-    is the converted model's ``object_frame`` link; ``grasp_frame`` is ``grasp_point``;
-    ``params`` is the :class:`CheckedAsset`."""
-    reg = registered_asset(instance_id)
+def urdf_source(reg: RegisteredAsset) -> InstanceSource:
+    """How ``add_object`` makes a registered URDF instance."""
     checked = reg.checked
-    family = FAMILIES[checked.asset.family]
-    unique = unique_model_name(plant, name or model_name(instance_id), name is not None)
-    instance = add_urdf_model(Parser(plant), reg, unique)
-    X_WO = RigidTransform() if X_WO is None else X_WO
-    base_body = plant.GetBodyByName(ROOT_LINK, instance)
-    base_joint = attach_base(plant, base_body, X_WO, family.floating, base, unique)
-    joint = plant.GetJointByName(checked.asset.functional_joint, instance)
-    joint.set_default_positions([checked.q_start])
-    functional = [plant.GetBodyByName(n, instance) for n in checked.functional_links]
-    if scene_graph is not None:
-        names = set(checked.functional_links)
-        rest = [plant.get_body(b) for b in plant.GetBodyIndices(instance)
-                if plant.get_body(b).name() not in names]
-        label_bodies(scene_graph, plant, functional, FUNCTIONAL)
-        label_bodies(scene_graph, plant, rest, OBJECT)
-    return ObjectHandle(instance_id=instance_id, category=checked.asset.family,
-                        model_instance=instance, joint=joint, functional_bodies=functional,
-                        base_body=base_body, q_start=checked.q_start, q_goal=checked.q_goal,
-                        grasp_frame=plant.GetFrameByName(GRASP_FRAME, instance), X_WO=X_WO,
-                        floating=family.floating, params=checked, base_joint=base_joint)
+    return InstanceSource(
+        add_model=lambda parser, name: add_urdf_model(parser, reg, name),
+        joint_name=checked.asset.functional_joint,
+        functional_links=tuple(checked.functional_links),
+        joint_targets=(checked.q_start, checked.q_goal),
+        base_link=ROOT_LINK, grasp_frame=GRASP_FRAME,
+        floating=family_model(checked.asset.family).floating, params=checked,
+        model_text=lambda name: urdf_model_text(reg, name))

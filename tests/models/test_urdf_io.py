@@ -15,14 +15,15 @@ from pydrake.geometry import SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 from urdf_testlib import BODY, HINGE_O, UPPER, write_partnet_box
 
-from dart_drake.models.objects import urdf_instances, urdf_io
+from dart_drake.models.objects import registry, urdf_instances, urdf_io
 from dart_drake.models.objects.registry import (
-    CATEGORIES,
-    FAMILIES,
     add_object,
-    instance_category,
+    categories,
+    family_model,
     instance_model,
     joint_targets,
+    list_instances,
+    parse_instance_id,
 )
 from dart_drake.models.objects.urdf_check import roundtrip
 from dart_drake.models.objects.urdf_export import export_urdf
@@ -32,7 +33,7 @@ from dart_drake.systems.labels import FUNCTIONAL, OBJECT
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "export_urdf.py"
 #: the unseen instance 000 of the families has capsules for faucet, bucket and trashcan
-ROUNDTRIP_IDS = [f"{c}/unseen/000" for c in CATEGORIES]
+ROUNDTRIP_IDS = [f"{c}/unseen/000" for c in categories()]
 
 
 @pytest.mark.parametrize("iid", ROUNDTRIP_IDS)
@@ -66,7 +67,7 @@ def test_export_roundtrip(iid, tmp_path):
         assert getattr(r, name) < 1e-12, (name, getattr(r, name))
     # the record names the functional joint and link
     rec = json.loads((tmp_path / urdf_io.ASSET_FILE).read_text())
-    family = FAMILIES[iid.split("/")[0]]
+    family = family_model(iid.split("/")[0])
     assert rec["functional_joint"] == family.joint_name
     assert rec["functional_links"] == list(family.functional_links)
     assert rec["source_instance"] == iid
@@ -87,7 +88,8 @@ def test_exported_asset_imports_back(iid, tmp_path):
     export_urdf(iid, tmp_path / "export", name=f"back_{iid.replace('/', '_')}")
     uid = register_urdf_instance(tmp_path / "export", out_dir=tmp_path / "drake")
     assert uid.startswith(f"{iid.split('/')[0]}/urdf/")
-    assert instance_category(uid) == iid.split("/")[0]
+    assert parse_instance_id(uid)[:2] == (iid.split("/")[0], "urdf")
+    assert uid in list_instances(iid.split("/")[0], "urdf")
     # registering the same asset again keeps its id
     assert register_urdf_instance(tmp_path / "export", out_dir=tmp_path / "drake") == uid
     a, b = MultibodyPlant(0.0), MultibodyPlant(0.0)
@@ -194,6 +196,7 @@ def test_scale_and_record_from_environment(tmp_path, monkeypatch):
     assert load_asset(tmp_path / "asset") == asset
     # a process that never registered it (a spawned worker) finds it through the variable
     monkeypatch.setattr(urdf_instances, "_REGISTERED", {})
+    monkeypatch.setattr(registry, "_SOURCES", {})
     monkeypatch.setenv(urdf_instances.ASSETS_ENV, str(record))
     monkeypatch.setenv(urdf_instances.CACHE_ENV, str(tmp_path / "cache"))
     assert urdf_instances.registered_urdf_instances("box") == ["box/urdf/007"]
