@@ -49,6 +49,13 @@ def _pose_error(X_a, X_b) -> float:
     return float(dp + dR)
 
 
+def _set_position(plant: MultibodyPlant, context, joint, q: float) -> None:
+    """Set a one-dof joint's coordinate (revolute or prismatic)."""
+    positions = plant.GetPositions(context)
+    positions[joint.position_start()] = q
+    plant.SetPositions(context, positions)
+
+
 def roundtrip(instance_id: str, urdf_path: str | Path,
               fractions: tuple[float, ...] = FRACTIONS) -> RoundTrip:
     """Compare ``urdf_path`` (``export_urdf(instance_id, ...)``) to the procedural model."""
@@ -89,8 +96,8 @@ def roundtrip(instance_id: str, urdf_path: str | Path,
     ca, cb = sdf.CreateDefaultContext(), urdf.CreateDefaultContext()
     err_drake = err_yourdfpy = 0.0
     for q in positions:
-        ja.set_position(ca, q) if hasattr(ja, "set_position") else ja.set_angle(ca, q)
-        jb.set_position(cb, q) if hasattr(jb, "set_position") else jb.set_angle(cb, q)
+        _set_position(sdf, ca, ja, q)
+        _set_position(urdf, cb, jb, q)
         u.update_cfg({js.name: q})
         for link in spec.links:
             X_a = sdf.GetBodyByName(link.name).EvalPoseInWorld(ca)
