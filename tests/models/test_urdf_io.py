@@ -26,7 +26,7 @@ from dart_drake.models.objects.registry import (
     parse_instance_id,
 )
 from dart_drake.models.objects.urdf_check import roundtrip
-from dart_drake.models.objects.urdf_export import export_urdf
+from dart_drake.models.objects.urdf_export import export_urdf, joint_type
 from dart_drake.models.objects.urdf_instances import register_urdf_instance
 from dart_drake.models.objects.urdf_io import UrdfAsset, load_asset
 from dart_drake.systems.labels import FUNCTIONAL, OBJECT
@@ -60,7 +60,8 @@ def test_export_roundtrip(iid, tmp_path):
     # Drake and yourdfpy agree with the procedural model at four joint positions
     r = roundtrip(iid, path)
     assert r.yourdfpy_valid
-    assert r.joint_types == ("revolute", "revolute", "revolute")
+    kind = joint_type(spec)  # revolute (prismatic for a sliding family such as a drawer)
+    assert kind in ("revolute", "prismatic") and r.joint_types == (kind, kind, kind)
     assert len(r.positions) == 4 and r.positions[-1] == pytest.approx(joint_targets(iid)[1])
     for name in ("axis_error", "limit_error", "damping_error", "mass_error",
                  "pose_error_drake", "pose_error_yourdfpy"):
