@@ -153,8 +153,8 @@ def model_to_urdf(model: ModelSpec, out_dir: Path) -> str:
 
 def export_urdf(instance_id: str, out_dir: str | Path, name: str | None = None) -> Path:
     """Write ``instance_id`` as ``out_dir/<name>.urdf`` + ``meshes/`` + ``dart_drake.json``
-    (the asset record import reads back; its instance id is ``<family>/urdf/<name>``,
-    ``name`` defaulting to the id with '_'). Returns the URDF path."""
+    (the asset record ``urdf_instances.register_urdf_instance`` reads back; ``name``, the
+    model and file name, defaults to the id with '_'). Returns the URDF path."""
     from dart_drake.models.objects.registry import (
         family_model,
         instance_model,

@@ -10,7 +10,7 @@ it). ``q_start``/``q_goal`` default to the joint's lower/upper limit; the grasp 
 (the frame the approach distance is measured to) defaults to the centre of the bounding
 box of the functional links' collision geometry at ``q_start``.
 
-The conversion (``convert_for_drake``) writes ``<out_dir>/<name>.urdf``:
+The conversion (``convert_for_drake``) writes ``<out_dir>/<family>_urdf_<name>.urdf``:
 
 * every movable joint except the functional one becomes ``fixed`` at zero (a family's
   task drives one joint; a DexArt asset's other doors and buttons stay put);
