@@ -24,6 +24,9 @@ DRAKE_NS = "http://drake.mit.edu"
 #: meshes Drake's URDF parser reads directly (others are converted to OBJ).
 DRAKE_MESHES = (".obj",)
 DAMPING_TAU, DAMPING_MIN = 0.1, 0.02
+#: rad/s (m/s for a prismatic joint): the velocity limit written for a passive joint,
+#: whose URDF <limit> needs one (a stand-in far above any speed the hand gives a part).
+PASSIVE_VELOCITY_LIMIT = 1000.0
 
 
 @functools.lru_cache(maxsize=256)
@@ -227,7 +230,7 @@ def _build_robot(checked: CheckedAsset, out_dir: Path, root: str):
         if j.type == "continuous":
             j.limit = None  # URDF: no limits (Drake would read lower/upper if present)
         if j.limit is not None and j.limit.velocity is None:
-            j.limit.velocity = 1000.0
+            j.limit.velocity = PASSIVE_VELOCITY_LIMIT
         if j.limit is not None and j.limit.effort is None:
             j.limit.effort = 0.0
         damping = a.damping

@@ -39,14 +39,13 @@ import trimesh
 from dart_drake.models.objects.sdf import Link, ModelSpec, Part
 from dart_drake.models.objects.sdf import _e as sdf_sci
 from dart_drake.models.objects.sdf import _f as sdf_fixed
+from dart_drake.models.objects.urdf_convert import PASSIVE_VELOCITY_LIMIT
 from dart_drake.models.objects.urdf_io import ASSET_FILE, NAME_RE, UrdfAsset
 
 #: tessellation of exported capsules (trimesh's ``count``: around the axis, along it).
 CAPSULE_COUNT = (32, 16)
 INERTIA_ENTRIES = {"ixx": (0, 0), "ixy": (0, 1), "ixz": (0, 2), "iyy": (1, 1),
                    "iyz": (1, 2), "izz": (2, 2)}
-#: rad/s (m/s for a prismatic joint) written as the passive joint's URDF velocity limit.
-PASSIVE_VELOCITY_LIMIT = 1000.0
 
 
 def _f(v: float) -> str:
