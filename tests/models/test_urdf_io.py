@@ -230,9 +230,11 @@ def test_partnet_asset_env_episode(tmp_path):
     assert info["progress"] == pytest.approx(0.0, abs=0.02) and not info["is_success"]
     # the camera sees the lid (functional class 0) and the rest of the box (class 1)
     assert {0.0, 1.0} <= set(np.unique(obs["point_cloud"][:512, 3]).tolist())
-    task, ctx = env.current.task, env.plant_context
-    task.joint.set_angle(ctx, 0.98 * UPPER)
-    assert task.progress(ctx) == pytest.approx(0.98) and task.is_success(ctx)
+    p = env.privileged()
+    assert p.obj.params.asset.name == "pn_env" and p.obj.joint.name() == "joint_0"
+    p.obj.set_joint_position(p.plant_context, 0.98 * UPPER)
+    assert p.task.progress(p.plant_context) == pytest.approx(0.98)
+    assert p.task.is_success(p.plant_context)
     env.close()
 
 
