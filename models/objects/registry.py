@@ -105,6 +105,14 @@ def registered_instances(category: str | None = None) -> list[str]:
     return [i for i in _SOURCES if category is None or i.split("/")[0] == category]
 
 
+def _register_listed_assets() -> None:
+    """Register the URDF assets listed in ``$DART_DRAKE_URDF_ASSETS`` (a spawned worker
+    process learns its parent's URDF instances this way; ``urdf_instances``)."""
+    from dart_drake.models.objects.urdf_instances import register_listed_assets
+
+    register_listed_assets()
+
+
 def parse_instance_id(instance_id: str) -> tuple[str, str, int]:
     """``"laptop/seen/007"`` -> ``("laptop", "seen", 7)``; ValueError if malformed, if the
     family is unknown, or if the split is neither seen/unseen nor a registered one."""
@@ -115,6 +123,8 @@ def parse_instance_id(instance_id: str) -> tuple[str, str, int]:
         family_model(m.group(1))
     except ValueError as err:
         raise ValueError(f"instance_id {instance_id!r}: {err}") from None
+    if m.group(2) not in SPLITS and instance_id not in _SOURCES:
+        _register_listed_assets()
     if m.group(2) not in SPLITS and instance_id not in _SOURCES:
         raise ValueError(f"instance_id {instance_id!r}: split {m.group(2)!r} is not one of "
                          f"{list(SPLITS)} and the id is not a registered instance")
