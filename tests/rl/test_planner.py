@@ -1,0 +1,287 @@
+"""The contact planner (dart_drake.rl.planner) and the DGT contact positions
+(dart_drake.rl.contacts): the success-weighted CP loss, predicted vs ground-truth
+object points on a real env frame, checkpoints, the env's MPO hook and an oracle
+episode's recorded contacts."""
+
+from __future__ import annotations
+
+import io
+import pickle
+
+import numpy as np
+import pytest
+import torch
+
+from dart_drake.rl.planner import ContactPlanner, PlannerConfig, PlannerMpoProvider
+
+LAPTOP = "laptop/seen/000"
+
+
+@pytest.fixture(autouse=True)
+def _single_thread_torch():
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
+# ---- synthetic object: a plate (functional part, class 0) on a block (class 1) -------
+X_GOOD = np.array([0.07, 0.05, 0.50])  # where the successful episodes touched
+X_BAD = np.array([0.23, 0.15, 0.50])   # where the other instance's episodes touched
+
+
+def plate_cloud(shift: np.ndarray, rng: np.random.Generator, n: int = 512):
+    n_part = n // 2
+    part = np.column_stack([rng.uniform(0, 0.3, n_part), rng.uniform(0, 0.2, n_part),
+                            np.full(n_part, 0.5)])
+    body = np.column_stack([rng.uniform(0, 0.3, n - n_part), rng.uniform(0, 0.2, n - n_part),
+                            rng.uniform(0.3, 0.48, n - n_part)])
+    xyz = np.concatenate([part, body]) + shift
+    labels = np.concatenate([np.zeros(n_part), np.ones(n - n_part)])
+    return xyz.astype(np.float32), labels
+
+
+def episode(planner, rng, target):
+    """(object cloud, contacts (M, 3)) of one episode with a random object shift."""
+    shift = np.array([*rng.uniform(-0.05, 0.05, 2), 0.0])
+    cloud = planner.object_cloud(*plate_cloud(shift, rng))
+    contacts = target + shift + rng.normal(0, 0.005, (6, 3))
+    return cloud, contacts
+
+
+def small_config(**kw) -> PlannerConfig:
+    base = dict(use_gt_labels=True, num_points=128, top_k=8, min_points=16, window=5,
+                min_episodes=1, threshold=0.0, update_every=1, steps=40, batch_size=8,
+                lr=3e-3, seed=0)
+    return PlannerConfig(**{**base, **kw})
+
+
+def _dist(planner, cloud, point):
+    return float(np.linalg.norm(planner.mpo_of(cloud) - point))
+
+
+def test_cp_loss_moves_the_mpo_to_successful_contacts_and_ignores_zero_success():
+    rng = np.random.default_rng(0)
+    with_bad, good_only = ContactPlanner(small_config()), ContactPlanner(small_config())
+    good = [episode(with_bad, rng, X_GOOD) for _ in range(6)]
+    bad = [episode(with_bad, rng, X_BAD) for _ in range(6)]
+    for p in (with_bad, good_only):
+        for cloud, contacts in good:
+            p.record_episode(LAPTOP, cloud, contacts, True)
+    # the other instance succeeded once at X_BAD, then failed its last `window` episodes:
+    # sr = 0, its example stays stored but must carry no weight
+    with_bad.record_episode("laptop/seen/001", bad[0][0], bad[0][1], True)
+    for cloud, contacts in bad[1:]:
+        with_bad.record_episode("laptop/seen/001", cloud, contacts, False)
+    assert with_bad.success_rate("laptop/seen/001") == 0.0
+    assert with_bad.success_rate(LAPTOP) == 1.0
+    before = [_dist(with_bad, c, d.mean(0)) for c, d in good]
+    m1, m2 = with_bad.maybe_update(), good_only.maybe_update()
+    assert m1["planner/updated"] == m2["planner/updated"] == 1.0
+    after = [_dist(with_bad, c, d.mean(0)) for c, d in good]
+    # the top-K MPO (what the policy gets) now lies at the successful contacts
+    assert np.mean(after) < 0.02 < 0.5 * np.mean(before), (before, after)
+    assert m1["planner/mpo_error"] == pytest.approx(np.mean(after), rel=1e-6)
+    # ... and the zero-success instance changed nothing: same weights, same loss
+    assert m1["planner/cp_loss"] == m2["planner/cp_loss"]
+    for a, b in zip(with_bad.net.parameters(), good_only.net.parameters(), strict=True):
+        assert torch.equal(a, b)
+    # a new cloud of the same kind (unseen shift) gets its MPO near X_GOOD as well
+    cloud, contacts = episode(with_bad, rng, X_GOOD)
+    assert _dist(with_bad, cloud, contacts.mean(0)) < 0.03
+
+
+def test_success_weights_decide_between_conflicting_instances():
+    # Two instances show the planner the same cloud and were touched at different places:
+    # no MPO fits both. 003 has more successful examples (7 against 3), but most are old:
+    # its success rate over the window is 0.25, 002's is 1. With the sr weights 002 weighs
+    # 3 · 1 against 7 · 0.25, and the L2 (not squared) loss has its minimum at the heavier
+    # target (the weighted median): 002's; counting examples alone would pick 003's.
+    rng = np.random.default_rng(1)
+    planner = ContactPlanner(small_config(window=4, steps=60, batch_size=16))
+    cloud = planner.object_cloud(*plate_cloud(np.zeros(3), rng))
+
+    def touch(target):
+        return target + rng.normal(0, 0.005, (6, 3))
+
+    for success in (True,) * 6 + (False, False, False, True):
+        planner.record_episode("laptop/seen/003", cloud, touch(X_BAD), success)
+    for _ in range(3):
+        planner.record_episode("laptop/seen/002", cloud, touch(X_GOOD), True)
+    assert planner.success_rate("laptop/seen/003") == 0.25
+    assert planner.success_rate("laptop/seen/002") == 1.0
+    assert planner.maybe_update()["planner/num_examples"] == 10
+    mpo = planner.mpo_of(cloud)
+    assert np.linalg.norm(mpo - X_GOOD) < 0.03, mpo
+    assert np.linalg.norm(mpo - X_BAD) > 0.15, mpo
+
+
+def test_maybe_update_waits_for_the_success_threshold():
+    rng = np.random.default_rng(2)
+    planner = ContactPlanner(small_config(threshold=0.5, window=4, min_episodes=4, steps=1))
+    for success in (True, False, False):
+        planner.record_episode(LAPTOP, *episode(planner, rng, X_GOOD), success)
+    assert planner.maybe_update()["planner/updated"] == 0.0  # 3 < min_episodes
+    planner.record_episode(LAPTOP, *episode(planner, rng, X_GOOD), False)
+    m = planner.maybe_update()  # 4 episodes, rolling success 0.25 < 0.5
+    assert m["planner/updated"] == 0.0 and m["planner/rolling_success"] == 0.25
+    planner.record_episode(LAPTOP, *episode(planner, rng, X_GOOD), True)
+    assert planner.maybe_update()["planner/updated"] == 0.0  # window: F F F T → 0.25
+    planner.record_episode(LAPTOP, *episode(planner, rng, X_GOOD), True)
+    m = planner.maybe_update()  # F F T T → 0.5
+    assert m["planner/updated"] == 1.0 and planner.num_updates == 1
+
+
+def test_state_dict_round_trip_gives_the_same_mpo_and_next_update():
+    rng = np.random.default_rng(3)
+    planner = ContactPlanner(small_config(steps=3))
+    clouds = []
+    for k in range(4):
+        cloud, contacts = episode(planner, rng, X_GOOD)
+        planner.record_episode(LAPTOP, cloud, contacts, k != 2)
+        clouds.append(cloud)
+    planner.update()
+    buf = io.BytesIO()
+    torch.save(planner.state_dict(), buf)
+    buf.seek(0)
+    restored = ContactPlanner.from_state_dict(torch.load(buf, weights_only=True))
+    assert restored.success_rate(LAPTOP) == planner.success_rate(LAPTOP) == 0.75
+    assert restored.num_updates == 1
+    for c in clouds:
+        np.testing.assert_array_equal(restored.mpo_of(c), planner.mpo_of(c))
+    m_a, m_b = planner.update(), restored.update()  # same sampler state, same optimizer
+    assert m_a == m_b
+    with pytest.raises(ValueError, match="part_flag"):
+        ContactPlanner(small_config(part_flag=False)).load_state_dict(planner.state_dict())
+
+
+@pytest.mark.parametrize("field, value", [
+    ("top_k", 0), ("top_k", 300), ("num_points", -5), ("window", 2.5), ("threshold", 1.5),
+    ("lr", 0.0), ("temperature", float("nan")), ("candidates", "handle"),
+    ("min_points", 3), ("device", "tpu"), ("steps", True)])
+def test_bad_config_values_raise_naming_the_value(field, value):
+    with pytest.raises(ValueError, match=field) as err:
+        PlannerConfig(**{field: value})
+    assert repr(value) in str(err.value)
+
+
+def test_mpo_provider_plans_once_per_episode_and_pickles():
+    rng = np.random.default_rng(4)
+    planner = ContactPlanner(small_config())
+    provider = planner.mpo_provider(num_camera_points=512)
+    imagined = np.zeros((120, 4), np.float32)
+    imagined[:, 3] = 2
+
+    def obs(shift):
+        xyz, labels = plate_cloud(np.asarray(shift), rng)
+        return {"point_cloud": np.concatenate([np.column_stack([xyz, labels]), imagined])}
+
+    reset_info = {"instance_id": LAPTOP, "episode_seed": 7}
+    o0 = obs([0, 0, 0])
+    first = provider(o0, reset_info)
+    np.testing.assert_allclose(first, planner.mpo_of(planner.object_cloud_from_observation(o0)))
+    for step in (1, 2, 3):  # the object moves: the MPO of the episode stays
+        out = provider(obs([0.2, 0, 0]), {**reset_info, "step": step})
+        np.testing.assert_array_equal(out, first)
+    assert provider.num_plans == 1
+    second = provider(obs([0.2, 0, 0]), {"instance_id": LAPTOP, "episode_seed": 8})
+    assert provider.num_plans == 2 and second[0] > first[0] + 0.1
+    clone = pickle.loads(pickle.dumps(provider))
+    assert isinstance(clone, PlannerMpoProvider) and clone.num_plans == 0
+    o = obs([0, 0.1, 0])
+    np.testing.assert_array_equal(clone(o, reset_info), provider(o, reset_info))
+    with pytest.raises(ValueError, match="point_cloud"):
+        provider({"point_cloud": np.zeros((100, 4), np.float32)}, reset_info)
+
+
+# ---- the real environment ---------------------------------------------------------------
+@pytest.fixture(scope="module")
+def laptop_env():
+    from dart_drake.envs import DartEnv
+
+    env = DartEnv(family="laptop", instances=[LAPTOP])
+    yield env
+    env.close()
+
+
+def test_mpo_from_predicted_and_gt_labels_lies_on_the_functional_part(laptop_env):
+    obs, _ = laptop_env.reset(seed=0)
+    cam = obs["point_cloud"][:laptop_env.config.num_points]
+    part = cam[np.rint(cam[:, 3]) == 0, :3]
+    assert len(part) >= 30, "the camera must see the laptop's screen"
+    for gt in (False, True):
+        planner = ContactPlanner(PlannerConfig(use_gt_labels=gt))
+        cloud = planner.object_cloud_from_observation(obs, laptop_env.config.num_points)
+        assert cloud is not None and cloud.part.sum() >= planner.config.top_k
+        mpo = planner.mpo_of(cloud)
+        nearest = np.linalg.norm(part - mpo, axis=1).min()
+        assert nearest < 0.03, (gt, mpo, nearest)
+    # the segmenter's functional points agree with the simulator's labels
+    planner = ContactPlanner(PlannerConfig())
+    pred = planner.classes(cam[:, :3])
+    truth = np.rint(cam[:, 3]).astype(int)
+    assert np.mean((pred == 0) == (truth == 0)) > 0.8
+
+
+def test_env_provider_keeps_the_first_frame_mpo_for_the_episode(laptop_env):
+    planner = ContactPlanner(PlannerConfig())
+    provider = planner.mpo_provider(laptop_env.config.num_points)
+    laptop_env.set_mpo_provider(provider)
+    try:
+        obs, _ = laptop_env.reset(seed=1)
+        mpo0 = obs["mpo"].copy()
+        cloud = planner.object_cloud_from_observation(obs, laptop_env.config.num_points)
+        np.testing.assert_allclose(mpo0, planner.mpo_of(cloud), atol=1e-6)
+        action = np.zeros(laptop_env.action_space.shape)
+        for _ in range(3):
+            obs, *_ = laptop_env.step(action)
+            np.testing.assert_array_equal(obs["mpo"], mpo0)
+        assert provider.num_plans == 1
+    finally:
+        laptop_env.set_mpo_provider(None)
+
+
+def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env):
+    from dart_drake.envs.diagram import env_scenario
+    from dart_drake.oracle_episode import run_env_episode
+    from dart_drake.rl.contacts import FunctionalContacts, dgt_point
+
+    X_WBase = env_scenario(laptop_env.config, LAPTOP).robot_base.GetDeterministicValue()
+    state: dict = {}
+    per_step: list[np.ndarray] = []
+    agree: list[bool] = []
+
+    def first_frame(obs, info):  # the env's MPO hook sees the reset observation
+        if "step" not in info:
+            state["first_obs"] = obs
+        return None
+
+    def on_step(env, oracle, info):
+        if "contacts" not in state:
+            state["contacts"] = FunctionalContacts(env.current.task, X_WBase)
+        ctx = env.plant_context
+        pts = state["contacts"].points(ctx)
+        summary = env.current.task.contact_summary(ctx)
+        touching = bool(summary.fingers_on_functional) or summary.palm_on_functional
+        agree.append(touching == (len(pts) > 0))
+        per_step.append(pts)
+
+    laptop_env.set_mpo_provider(first_frame)
+    try:
+        result = run_env_episode(laptop_env, LAPTOP, 0, on_step=on_step)
+    finally:
+        laptop_env.set_mpo_provider(None)
+    assert result.success, result.to_dict()
+    assert all(agree)  # the same contacts as the task's own summary
+    steps_in_contact = sum(len(p) > 0 for p in per_step)
+    assert steps_in_contact >= 10, steps_in_contact
+    dgt = dgt_point(per_step)
+    # the hand worked the screen: every contact within the palm's reach of the DGT
+    allpts = np.concatenate(per_step)
+    assert np.linalg.norm(allpts - dgt, axis=1).max() < 0.35
+    planner = ContactPlanner(PlannerConfig(use_gt_labels=True))
+    cloud = planner.object_cloud_from_observation(state["first_obs"],
+                                                  laptop_env.config.num_points)
+    err = planner.record_episode(LAPTOP, cloud, allpts, result.success)
+    assert err is not None and planner.success_rate(LAPTOP) == 1.0
+    assert planner.maybe_update()["planner/num_examples"] == 1.0
