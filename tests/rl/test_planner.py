@@ -195,6 +195,22 @@ def test_mpo_provider_plans_once_per_episode_and_pickles():
 
 
 # ---- the real environment ---------------------------------------------------------------
+def distance_to_functional(env, points_W: np.ndarray) -> list[float]:
+    """|signed distance| of each point to the nearest functional-part collision geometry."""
+    ed = env.current
+    sg, plant = ed.station.scene_graph, ed.plant
+    query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(
+        ed.simulator.get_context()))
+    inspector = query.inspector()
+    functional = {b.index() for b in ed.task.obj.functional_bodies}
+    out = []
+    for p in points_W:
+        d = [abs(r.distance) for r in query.ComputeSignedDistanceToPoint(p, 0.05)
+             if plant.GetBodyFromFrameId(inspector.GetFrameId(r.id_G)).index() in functional]
+        out.append(min(d) if d else np.inf)
+    return out
+
+
 @pytest.fixture(scope="module")
 def laptop_env():
     from dart_drake.envs import DartEnv
@@ -242,14 +258,18 @@ def test_env_provider_keeps_the_first_frame_mpo_for_the_episode(laptop_env):
 
 
 def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env):
+    from pydrake.math import RigidTransform, RollPitchYaw
+
     from dart_drake.envs.diagram import env_scenario
     from dart_drake.oracle_episode import run_env_episode
     from dart_drake.rl.contacts import FunctionalContacts, dgt_point
 
     X_WBase = env_scenario(laptop_env.config, LAPTOP).robot_base.GetDeterministicValue()
+    X_WB2 = RigidTransform(RollPitchYaw(0.3, -0.2, 1.0), [0.5, -0.2, 0.1])
     state: dict = {}
     per_step: list[np.ndarray] = []
     agree: list[bool] = []
+    gaps: list[float] = []
 
     def first_frame(obs, info):  # the env's MPO hook sees the reset observation
         if "step" not in info:
@@ -259,12 +279,20 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
     def on_step(env, oracle, info):
         if "contacts" not in state:
             state["contacts"] = FunctionalContacts(env.current.task, X_WBase)
+            state["moved"] = FunctionalContacts(env.current.task, X_WB2)
+            state["palm"] = FunctionalContacts(env.current.task, X_WBase, bodies="palm")
         ctx = env.plant_context
         pts = state["contacts"].points(ctx)
+        # the same contacts expressed in a rotated and shifted base frame
+        moved = state["moved"].points(ctx)
+        np.testing.assert_allclose(X_WB2.multiply(moved.T).T.reshape(-1, 3), pts, atol=1e-12)
+        for p in state["palm"].points(ctx):  # the palm's contacts are among the hand's
+            assert np.linalg.norm(pts - p, axis=1).min() < 1e-12
         summary = env.current.task.contact_summary(ctx)
         touching = bool(summary.fingers_on_functional) or summary.palm_on_functional
         agree.append(touching == (len(pts) > 0))
         per_step.append(pts)
+        gaps.extend(distance_to_functional(env, pts))
 
     laptop_env.set_mpo_provider(first_frame)
     try:
@@ -275,10 +303,13 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
     assert all(agree)  # the same contacts as the task's own summary
     steps_in_contact = sum(len(p) > 0 for p in per_step)
     assert steps_in_contact >= 10, steps_in_contact
-    dgt = dgt_point(per_step)
-    # the hand worked the screen: every contact within the palm's reach of the DGT
+    # every recorded position lies on the functional part's surface (base = world here:
+    # the robot base pose of the env is the identity)
+    assert X_WBase.IsExactlyIdentity()
+    assert len(gaps) == sum(len(p) for p in per_step) and max(gaps) < 0.005, max(gaps)
     allpts = np.concatenate(per_step)
-    assert np.linalg.norm(allpts - dgt, axis=1).max() < 0.35
+    dgt = dgt_point(per_step)
+    np.testing.assert_allclose(dgt, allpts.mean(0))
     planner = ContactPlanner(PlannerConfig(use_gt_labels=True))
     cloud = planner.object_cloud_from_observation(state["first_obs"],
                                                   laptop_env.config.num_points)
