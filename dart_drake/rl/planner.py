@@ -72,8 +72,13 @@ DEFAULT_SEGMENTER = str(Path(__file__).resolve().parents[2]
 class PlannerConfig:
     """Contact planner settings (see the module docstring).
 
-    No reference values exist for these (the paper gives none; Where2Act's top-K is
-    for its own proposals): top_k 10 of 256 points averages a ~4 % patch of the part.
+    No reference values exist for these (the paper gives none): top_k 10 of 256 points
+    averages a ~4 % patch of the object. ``backbone="ssg_small"``: on the synthetic
+    plate task of tests/rl/test_planner.py (6 examples, 60 steps, batch 6 x 128 points,
+    one thread of the shared 2-core machine) it took 6.3 s against 22.7 s for ``"ssg"``
+    and reached the same top-K error on held-out clouds (1.39 vs 1.36 cm).
+    ``temperature`` 0.1 (on logits) and ``cp_loss="soft_mpo"``: the fastest of
+    {soft_mpo, expected} x {1.0, 0.1} there (1.8 cm after 20 steps).
     """
 
     top_k: int = 10
@@ -92,7 +97,7 @@ class PlannerConfig:
     batch_size: int = 16
     temperature: float = 0.1
     cp_loss: str = "soft_mpo"
-    backbone: str = "ssg"
+    backbone: str = "ssg_small"
     max_examples: int = 20
     seed: int = 0
     device: str = "cpu"

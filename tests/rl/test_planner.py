@@ -221,22 +221,23 @@ def laptop_env():
 
 
 def test_mpo_from_predicted_and_gt_labels_lies_on_the_functional_part(laptop_env):
-    obs, _ = laptop_env.reset(seed=0)
-    cam = obs["point_cloud"][:laptop_env.config.num_points]
-    part = cam[np.rint(cam[:, 3]) == 0, :3]
-    assert len(part) >= 30, "the camera must see the laptop's screen"
-    for gt in (False, True):
-        planner = ContactPlanner(PlannerConfig(use_gt_labels=gt))
-        cloud = planner.object_cloud_from_observation(obs, laptop_env.config.num_points)
-        assert cloud is not None and cloud.part.sum() >= planner.config.top_k
-        mpo = planner.mpo_of(cloud)
-        nearest = np.linalg.norm(part - mpo, axis=1).min()
-        assert nearest < 0.03, (gt, mpo, nearest)
-    # the segmenter's functional points agree with the simulator's labels
-    planner = ContactPlanner(PlannerConfig())
-    pred = planner.classes(cam[:, :3])
-    truth = np.rint(cam[:, 3]).astype(int)
-    assert np.mean((pred == 0) == (truth == 0)) > 0.8
+    planners = {gt: ContactPlanner(PlannerConfig(use_gt_labels=gt)) for gt in (False, True)}
+    n = laptop_env.config.num_points
+    for seed in (0, 1, 2):  # three object poses
+        obs, _ = laptop_env.reset(seed=seed)
+        cam = obs["point_cloud"][:n]
+        truth = np.rint(cam[:, 3]).astype(int)
+        part = cam[truth == 0, :3]
+        assert len(part) >= 30, "the camera must see the laptop's screen"
+        for gt, planner in planners.items():
+            cloud = planner.object_cloud_from_observation(obs, n)
+            assert cloud is not None and cloud.part.sum() >= planner.config.top_k
+            mpo = planner.mpo_of(cloud)
+            nearest = np.linalg.norm(part - mpo, axis=1).min()
+            assert nearest < 0.03, (seed, gt, mpo, nearest)
+        # the segmenter's functional points agree with the simulator's labels
+        pred = planners[False].classes(cam[:, :3])
+        assert np.mean((pred == 0) == (truth == 0)) > 0.8
 
 
 def test_env_provider_keeps_the_first_frame_mpo_for_the_episode(laptop_env):
