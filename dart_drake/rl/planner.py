@@ -5,8 +5,9 @@ At the first frame of an episode the object's points go through
 highest-scoring points is the max-affordance point observation (MPO, robot base frame,
 the frame of the env's ``obs["mpo"]`` and of r_MPR). The object's points are the camera
 points whose class is the functional part (0) or the rest of the object (1): by
-default the classes the pretrained PointNet segmenter (``results/pretrain/segmentation``)
-*predicts* from xyz alone; ``use_gt_labels`` takes the simulator's labels instead
+default the classes the pretrained PointNet segmenter *predicts* from xyz alone
+(``segmenter``: a checkpoint path, or ``"default"``: this checkout's
+``results/pretrain/segmentation/best.pt``); ``use_gt_labels`` takes the simulator's labels instead
 (column 3 of ``obs["point_cloud"]``), for evaluation and ablations.
 
 Object cloud: the selected points are brought to ``num_points`` (farthest-point sampling
@@ -37,8 +38,6 @@ forces the weight itself onto the DGT), while the policy gets the top-K mean; an
 object pose is drawn anew every episode, so each example pairs the DGT with the cloud of
 its own episode rather than one cloud per instance.
 """
-
-from __future__ import annotations
 
 from collections import deque
 from dataclasses import asdict, dataclass, fields
@@ -85,7 +84,7 @@ class PlannerConfig:
     num_points: int = 256
     min_points: int = 32
     use_gt_labels: bool = False
-    segmenter: str = DEFAULT_SEGMENTER
+    segmenter: str = "default"
     part_flag: bool = True
     candidates: str = "functional"
     window: int = 20
@@ -182,7 +181,8 @@ class ContactPlanner:
     def segmenter(self) -> PointNetSegmenter:
         """The frozen pretrained segmenter (loaded on first use)."""
         if self._segmenter is None:
-            path = Path(self.config.segmenter)
+            name = self.config.segmenter
+            path = Path(DEFAULT_SEGMENTER if name == "default" else name)
             if not path.is_file():
                 raise FileNotFoundError(f"segmentation checkpoint not found: {path}")
             ckpt = read_checkpoint(path)
@@ -401,60 +401,20 @@ class ContactPlanner:
         self.num_updates = int(state["num_updates"])
 
     @classmethod
-    def from_state_dict(cls, state: dict) -> ContactPlanner:
+    def from_state_dict(cls, state: dict) -> "ContactPlanner":
         names = {f.name for f in fields(PlannerConfig)}
         planner = cls(PlannerConfig(**{k: v for k, v in state["config"].items()
                                        if k in names}))
         planner.load_state_dict(state)
         return planner
 
-    def mpo_provider(self, num_camera_points: int = 512) -> PlannerMpoProvider:
-        """A picklable ``DartEnv.set_mpo_provider`` adapter with the current weights."""
+    def mpo_provider(self, num_camera_points: int = 512):
+        """A picklable ``DartEnv.set_mpo_provider`` adapter with the current weights
+        (:class:`dart_drake.rl.mpo_provider.PlannerMpoProvider`)."""
+        from dart_drake.rl.mpo_provider import PlannerMpoProvider
+
         return PlannerMpoProvider(self.config, self.net.state_dict(), num_camera_points)
 
 
-class PlannerMpoProvider:
-    """``provider(obs, info) -> MPO | None`` for ``DartEnv.set_mpo_provider``.
-
-    The env calls it after the reset (``info`` without ``"step"``) and after every step;
-    it runs the planner on the first frame of each episode and returns that MPO for the
-    rest of the episode (it also replans when ``info``'s instance/episode seed change
-    without a reset call reaching it). Pickling keeps only the config and the weights:
-    each worker process builds its own planner on first use.
-    """
-
-    def __init__(self, config: PlannerConfig, net_state: dict,
-                 num_camera_points: int = 512) -> None:
-        if isinstance(num_camera_points, bool) or int(num_camera_points) < 1:
-            raise ValueError(f"num_camera_points must be a positive int, "
-                             f"got {num_camera_points!r}")
-        self.config = config
-        self.net_state = {k: v.detach().cpu().clone() for k, v in net_state.items()}
-        self.num_camera_points = int(num_camera_points)
-        self._planner: ContactPlanner | None = None
-        self._key: tuple | None = None
-        self._mpo: np.ndarray | None = None
-        self.num_plans = 0
-
-    def __getstate__(self) -> dict:
-        return {"config": self.config, "net_state": self.net_state,
-                "num_camera_points": self.num_camera_points}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__init__(state["config"], state["net_state"], state["num_camera_points"])
-
-    def __call__(self, obs: dict, info: dict) -> np.ndarray | None:
-        key = (info.get("instance_id"), info.get("episode_seed"))
-        if "step" not in info or int(info["step"]) == 0 or key != self._key:
-            if self._planner is None:
-                self._planner = ContactPlanner(self.config)
-                self._planner.net.load_state_dict(self.net_state)
-            cloud = self._planner.object_cloud_from_observation(obs, self.num_camera_points)
-            self._mpo = None if cloud is None else self._planner.mpo_of(cloud)
-            self._key = key
-            self.num_plans += 1
-        return None if self._mpo is None else self._mpo.copy()
-
-
-__all__ = ["CANDIDATES", "ContactPlanner", "DEFAULT_SEGMENTER", "ObjectCloud",
-           "PlannerConfig", "PlannerMpoProvider"]
+__all__ = ["BACKBONES", "CANDIDATES", "CP_LOSSES", "ContactPlanner", "DEFAULT_SEGMENTER",
+           "ObjectCloud", "PlannerConfig"]

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 import torch
 
-from dart_drake.rl.planner import ContactPlanner, PlannerConfig, PlannerMpoProvider
+from dart_drake.rl.mpo_provider import PlannerMpoProvider
+from dart_drake.rl.planner import ContactPlanner, PlannerConfig
 
 LAPTOP = "laptop/seen/000"
 
@@ -163,6 +164,16 @@ def test_bad_config_values_raise_naming_the_value(field, value):
     with pytest.raises(ValueError, match=field) as err:
         PlannerConfig(**{field: value})
     assert repr(value) in str(err.value)
+
+
+def test_config_loads_from_yaml():
+    from pydrake.common.yaml import yaml_load_typed
+
+    cfg = yaml_load_typed(schema=PlannerConfig, data="top_k: 12\nuse_gt_labels: true\n",
+                          defaults=PlannerConfig())
+    assert cfg.top_k == 12 and cfg.use_gt_labels and cfg.window == PlannerConfig().window
+    with pytest.raises(FileNotFoundError, match="nowhere.pt"):
+        ContactPlanner(PlannerConfig(segmenter="/nowhere.pt")).classes(np.zeros((8, 3)))
 
 
 def test_mpo_provider_plans_once_per_episode_and_pickles():
