@@ -14,8 +14,11 @@ class PlannerMpoProvider:
     The env calls it after the reset (``info`` without ``"step"``) and after every step;
     it runs the planner on the first frame of each episode and returns that MPO for the
     rest of the episode (it also replans when ``info``'s instance/episode seed change
-    without a reset call reaching it). Pickling keeps only the config and the weights:
-    each worker process builds its own planner on first use.
+    without a reset call reaching it). Attached in the middle of an episode (new weights
+    pushed to the workers after a planner update), it keeps that episode's MPO, which
+    the env passes in ``obs["mpo"]`` (zeros = none), and plans from the next reset on.
+    Pickling keeps only the config and the weights: each worker process builds its own
+    planner on first use.
     """
 
     def __init__(self, config: PlannerConfig, net_state: dict,
@@ -40,7 +43,11 @@ class PlannerMpoProvider:
 
     def __call__(self, obs: dict, info: dict) -> np.ndarray | None:
         key = (info.get("instance_id"), info.get("episode_seed"))
-        if "step" not in info or int(info["step"]) == 0 or key != self._key:
+        first = "step" not in info or int(info["step"]) == 0
+        if not first and self._key is None:  # attached mid-episode: keep the episode's MPO
+            held = np.asarray(obs.get("mpo", np.zeros(3)), float).reshape(3)
+            self._mpo, self._key = (held.copy() if np.any(held != 0) else None), key
+        elif first or key != self._key:
             if self._planner is None:
                 self._planner = ContactPlanner(self.config)
                 self._planner.net.load_state_dict(self.net_state)

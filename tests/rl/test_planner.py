@@ -265,6 +265,17 @@ def test_env_provider_keeps_the_first_frame_mpo_for_the_episode(laptop_env):
             obs, *_ = laptop_env.step(action)
             np.testing.assert_array_equal(obs["mpo"], mpo0)
         assert provider.num_plans == 1
+        # new weights pushed mid-episode: this episode keeps its MPO, the next one replans
+        other = ContactPlanner(PlannerConfig(seed=5))
+        fresh = other.mpo_provider(laptop_env.config.num_points)
+        laptop_env.set_mpo_provider(fresh)
+        obs, *_ = laptop_env.step(action)
+        np.testing.assert_array_equal(obs["mpo"], mpo0)
+        assert fresh.num_plans == 0
+        obs, _ = laptop_env.reset(seed=1)
+        cloud = other.object_cloud_from_observation(obs, laptop_env.config.num_points)
+        np.testing.assert_allclose(obs["mpo"], other.mpo_of(cloud), atol=1e-6)
+        assert fresh.num_plans == 1 and not np.allclose(obs["mpo"], mpo0)
     finally:
         laptop_env.set_mpo_provider(None)
 
