@@ -1,5 +1,20 @@
 """``PlannerMpoProvider``: the contact planner as the env's MPO hook
-(``DartEnv.set_mpo_provider``), computed once per episode at its first frame."""
+(``DartEnv.set_mpo_provider``), computed once per episode at its first frame.
+
+Use in a training loop (vectorised workers, ``make_rollout_workers``)::
+
+    planner = ContactPlanner(PlannerConfig())
+    envs.call("set_mpo_provider", planner.mpo_provider(env_config.num_points))
+    # per env: at its episode's first observation (reset, or the autoreset obs)
+    cloud = planner.object_cloud_from_observation(first_obs, env_config.num_points)
+    # per step: contacts += [FunctionalContacts(task, X_WBase).points(plant_context)]
+    # (dart_drake.rl.contacts; from the env's info once it exposes them)
+    # at the episode's end (same-step autoreset: final_info):
+    err = planner.record_episode(instance_id, cloud, np.concatenate(contacts), success)
+    metrics = planner.maybe_update()
+    if metrics["planner/updated"]:   # ship the new weights; running episodes keep their MPO
+        envs.call("set_mpo_provider", planner.mpo_provider(env_config.num_points))
+"""
 
 from __future__ import annotations
 
