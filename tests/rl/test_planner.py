@@ -339,3 +339,20 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
     err = planner.record_episode(LAPTOP, cloud, allpts, result.success)
     assert err is not None and planner.success_rate(LAPTOP) == 1.0
     assert planner.maybe_update()["planner/num_examples"] == 1.0
+
+
+def test_provider_travels_to_a_rollout_worker():
+    from dart_drake.envs import env_id, make_rollout_workers
+
+    planner = ContactPlanner(PlannerConfig())
+    envs = make_rollout_workers(1, "local", env_id("laptop"), {"instances": [LAPTOP]})
+    try:
+        envs.call("set_mpo_provider", planner.mpo_provider(512))
+        obs, _ = envs.reset(seed=3)
+        first = {k: v[0] for k, v in obs.items()}
+        expected = planner.mpo_of(planner.object_cloud_from_observation(first, 512))
+        np.testing.assert_allclose(first["mpo"], expected, atol=1e-6)
+        obs, *_ = envs.step(np.zeros((1, envs.single_action_space.shape[0])))
+        np.testing.assert_array_equal(obs["mpo"][0], first["mpo"])
+    finally:
+        envs.close()
