@@ -150,6 +150,11 @@ def test_state_dict_round_trip_gives_the_same_mpo_and_next_update():
     assert restored.num_updates == 1
     for c in clouds:
         np.testing.assert_array_equal(restored.mpo_of(c), planner.mpo_of(c))
+        # the MPO is the mean of the top-K candidates of the affordance map
+        s = planner.scores(c)
+        assert s.shape == (128,) and 0 < s.min() and s.max() < 1
+        top = np.argsort(-np.where(c.candidates, s, -np.inf))[:planner.config.top_k]
+        np.testing.assert_allclose(planner.mpo_of(c), c.points[top].mean(0), atol=1e-6)
     m_a, m_b = planner.update(), restored.update()  # same sampler state, same optimizer
     assert m_a == m_b
     with pytest.raises(ValueError, match="part_flag"):
