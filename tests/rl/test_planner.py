@@ -213,12 +213,11 @@ def test_mpo_provider_plans_once_per_episode_and_pickles():
 # ---- the real environment ---------------------------------------------------------------
 def distance_to_functional(env, points_W: np.ndarray) -> list[float]:
     """|signed distance| of each point to the nearest functional-part collision geometry."""
-    ed = env.current
-    sg, plant = ed.station.scene_graph, ed.plant
-    query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(
-        ed.simulator.get_context()))
+    view = env.privileged()
+    plant = view.plant
+    query = plant.get_geometry_query_input_port().Eval(view.plant_context)
     inspector = query.inspector()
-    functional = {b.index() for b in ed.task.obj.functional_bodies}
+    functional = {b.index() for b in view.obj.functional_bodies}
     out = []
     for p in points_W:
         d = [abs(r.distance) for r in query.ComputeSignedDistanceToPoint(p, 0.05)
@@ -289,7 +288,7 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
     from pydrake.math import RigidTransform, RollPitchYaw
 
     from dart_drake.envs.diagram import env_scenario
-    from dart_drake.oracle_episode import run_env_episode
+    from dart_drake.oracle import run_env_episode
     from dart_drake.rl.contacts import FunctionalContacts, dgt_point
 
     X_WBase = env_scenario(laptop_env.config, LAPTOP).robot_base.GetDeterministicValue()
@@ -305,18 +304,19 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
         return None
 
     def on_step(env, oracle, info):
+        view = env.privileged()
         if "contacts" not in state:
-            state["contacts"] = FunctionalContacts(env.current.task, X_WBase)
-            state["moved"] = FunctionalContacts(env.current.task, X_WB2)
-            state["palm"] = FunctionalContacts(env.current.task, X_WBase, bodies="palm")
-        ctx = env.plant_context
+            state["contacts"] = FunctionalContacts(view.task, X_WBase)
+            state["moved"] = FunctionalContacts(view.task, X_WB2)
+            state["palm"] = FunctionalContacts(view.task, X_WBase, bodies="palm")
+        ctx = view.plant_context
         pts = state["contacts"].points(ctx)
         # the same contacts expressed in a rotated and shifted base frame
         moved = state["moved"].points(ctx)
         np.testing.assert_allclose(X_WB2.multiply(moved.T).T.reshape(-1, 3), pts, atol=1e-12)
         for p in state["palm"].points(ctx):  # the palm's contacts are among the hand's
             assert np.linalg.norm(pts - p, axis=1).min() < 1e-12
-        summary = env.current.task.contact_summary(ctx)
+        summary = view.task.contact_summary(ctx)
         touching = bool(summary.fingers_on_functional) or summary.palm_on_functional
         agree.append(touching == (len(pts) > 0))
         per_step.append(pts)
