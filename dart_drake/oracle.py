@@ -28,6 +28,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from dart_drake.models.objects.joints import is_prismatic
 from dart_drake.models.objects.registry import ObjectHandle
 from dart_drake.models.robot import PALM_CENTER_P, Robot
 from dart_drake.models.ur10e import UR10E_POSITION_LOWER, UR10E_POSITION_UPPER
@@ -326,7 +327,17 @@ class Oracle:
         return abs(self._hist[-1] - self._hist[-n]) < s.stall_angle
 
 
+def oracle_for(plant: MultibodyPlant, robot: Robot, obj: ObjectHandle) -> Oracle:
+    """The oracle of ``obj``: :class:`Oracle` for a revolute functional joint, the
+    sliding variant ``dart_drake.oracle_drawer.SlideOracle`` for a prismatic one."""
+    if is_prismatic(obj.joint):
+        from dart_drake.oracle_drawer import SlideOracle
+
+        return SlideOracle(plant, robot, obj)
+    return Oracle(plant, robot, obj)
+
+
 def make_oracle(loop) -> Oracle:
     """The oracle for an ``EpisodeLoop`` (its station's plant, robot and object)."""
     st = loop.station
-    return Oracle(st.plant, st.robot, st.obj)
+    return oracle_for(st.plant, st.robot, st.obj)

@@ -187,13 +187,13 @@ def run_env_episode(env, instance_id: str, seed: int,
 
     ``on_step(env, oracle, info)`` is called after every step with the step's ``info``.
     ``extra`` holds the episode's env return and the env's own success flag."""
-    from dart_drake.oracle import Oracle
+    from dart_drake.oracle import oracle_for
 
     wall = time.perf_counter()
     _, info = env.reset(seed=int(seed), options={"instance_id": instance_id,
                                                  "object_pose": episode_pose(instance_id, seed)})
     station = env.current.station
-    oracle = Oracle(station.plant, station.robot, station.obj)
+    oracle = oracle_for(station.plant, station.robot, station.obj)
     ctx = env.plant_context
     oracle.reset(ctx)
     task = env.current.task

@@ -166,6 +166,15 @@ def bucket_strokes(obj: ObjectHandle) -> tuple[Stroke, ...]:
     return (push, wrap)
 
 
+def _drawer_strokes(obj: ObjectHandle) -> tuple[Stroke, ...]:
+    """``dart_drake.oracle_drawer.drawer_strokes`` (imported late: that module builds on
+    the oracle, which imports this one)."""
+    from dart_drake.oracle_drawer import drawer_strokes
+
+    return drawer_strokes(obj)
+
+
 FAMILY_STROKES: dict[str, Callable[[ObjectHandle], tuple[Stroke, ...]]] = {
     "toilet": lid_strokes, "laptop": lid_strokes, "trashcan": lid_strokes, "box": lid_strokes,
-    "faucet": turn_strokes, "dispenser": turn_strokes, "bucket": bucket_strokes}
+    "faucet": turn_strokes, "dispenser": turn_strokes, "bucket": bucket_strokes,
+    "drawer": _drawer_strokes}

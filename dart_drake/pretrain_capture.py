@@ -46,6 +46,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from dart_drake.models.objects.joints import joint_position, set_joint_position, set_joint_rate
 from dart_drake.models.objects.registry import instance_seed, parse_instance_id
 from dart_drake.systems.command import ACTION_SIZE, MAX_LINEAR
 
@@ -215,12 +216,12 @@ def capture_episode(env, instance_id: str, seed: int, config: CaptureConfig) -> 
     obs, _ = env.reset(seed=int(seed), options={"instance_id": instance_id})
     ed = base.current
     task, plant_ctx = ed.task, base.plant_context
-    q0 = float(task.joint.get_angle(plant_ctx))
+    q0 = joint_position(task.joint, plant_ctx)
     if config.randomize_joint:
         lo, hi = sorted((task.q_start, task.q_goal))
         q0 = float(rng.uniform(lo, hi))
-        task.joint.set_angle(plant_ctx, q0)
-        task.joint.set_angular_rate(plant_ctx, 0.0)
+        set_joint_position(task.joint, plant_ctx, q0)
+        set_joint_rate(task.joint, plant_ctx, 0.0)
     locked = bool(rng.uniform() < config.lock_joint_prob)
     if locked:
         task.joint.Lock(plant_ctx)

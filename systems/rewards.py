@@ -17,6 +17,7 @@ trashcan   as toilet                    0.005          progress
 faucet     ≥ 2 finger groups + palm     0.01           turned angle (rad)
 dispenser  as faucet                    0.01           turned angle (rad)
 bucket     ≥ 3 finger groups            0.1            handle progress       lift
+drawer     ≥ 2 finger groups            0.01           progress (travel)
 =========  ===========================  =============  ====================  ======
 
 Terms (each logged on its own; the reward is their sum), with d the palm-handle
@@ -87,6 +88,10 @@ FAMILY_REWARDS: dict[str, FamilyReward] = {
     "faucet": FamilyReward(2, True, 0.01, progress_is_angle=True),
     "dispenser": FamilyReward(2, True, 0.01, progress_is_angle=True),
     "bucket": FamilyReward(3, False, 0.1, bucket=True, arm_contact_count=False),
+    # ours (DexArt has no drawer): a hook behind the handle pulls without the palm
+    # touching it, so two finger groups are firm contact (as the toilet's lid hook);
+    # the drawer cannot be pushed past closed, so no negative-progress term.
+    "drawer": FamilyReward(2, False, 0.01),
 }
 
 TERM_NAMES: tuple[str, ...] = (

@@ -52,6 +52,7 @@ from pydrake.multibody.tree import (
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.sensors import RgbdSensor
 
+from dart_drake.models.objects.joints import set_default_joint_position
 from dart_drake.models.robot import ROBOT_HOME_ARM_Q, Robot, add_robot
 from dart_drake.systems import labels
 from dart_drake.systems.perception_proxies import use_low_poly_perception
@@ -171,7 +172,7 @@ def _set_initial_state(plant: MultibodyPlant, robot: Robot, obj, scenario: Scena
     joint = getattr(obj, "joint", None)
     if joint is not None:
         q0 = obj.q_start if np.isnan(scenario.object_q0) else scenario.object_q0
-        joint.set_default_angle(float(q0))
+        set_default_joint_position(joint, float(q0))
 
 
 def build_station(scenario: Scenario | None = None, meshcat: Meshcat | None = None) -> Station:

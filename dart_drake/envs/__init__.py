@@ -1,5 +1,5 @@
 """Gymnasium environments: ``gymnasium.make("dart_drake/<Family>-v0", split="seen",
-instruction_set="full", ...)`` for the seven object families (registered on import).
+instruction_set="full", ...)`` for the eight object families (registered on import).
 
 ``make_env(family, **kwargs)`` is the plain entry point; ``make_rollout_workers`` the
 vectorised / Ray one (``dart_drake.envs.rollout``).
@@ -15,7 +15,7 @@ from dart_drake.envs.rollout import make_rollout_workers
 
 FAMILY_ENV_NAMES: dict[str, str] = {
     "toilet": "Toilet", "laptop": "Laptop", "faucet": "Faucet", "bucket": "Bucket",
-    "trashcan": "Trashcan", "box": "Box", "dispenser": "Dispenser"}
+    "trashcan": "Trashcan", "box": "Box", "dispenser": "Dispenser", "drawer": "Drawer"}
 ENTRY_POINT = "dart_drake.envs:DartEnv"
 
 

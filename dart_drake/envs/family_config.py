@@ -87,6 +87,10 @@ FAMILY_VIEWS: dict[str, FamilyView] = {
                       (0.10, -0.75, 0.005), (1.50, 0.75, 1.00)),
     "dispenser": FamilyView((0.82, 0.03, 0.20), 115.0, 40.0, 0.50,
                             (0.50, -0.20, 0.005), (1.10, 0.40, 0.85)),
+    # the cabinet's front and the drawer pulled out towards the robot (x down to 0.09 m
+    # at full travel under the pose noise), with room above for the hand.
+    "drawer": FamilyView((0.70, 0.00, 0.28), 115.0, 38.0, 1.00,
+                         (0.05, -0.70, 0.005), (1.35, 0.70, 1.00)),
 }
 
 

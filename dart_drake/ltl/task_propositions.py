@@ -12,6 +12,7 @@ bucket     bucket_approached       handle_grasped  bucket_lifted
 trashcan   trashcan_approached     lid_grasped     lid_opened
 box        box_approached          lid_grasped     lid_opened
 dispenser  dispenser_approached    pump_grasped    pump_turned
+drawer     drawer_approached       handle_grasped  drawer_opened
 =========  ======================  ==============  ==============
 
 and two shared propositions: ``arm_contact`` (a body of the arm, i.e.
@@ -39,6 +40,7 @@ FAMILY_PROPOSITIONS: dict[str, FamilyPropositions] = {
     "trashcan": FamilyPropositions("trashcan_approached", "lid_grasped", "lid_opened"),
     "box": FamilyPropositions("box_approached", "lid_grasped", "lid_opened"),
     "dispenser": FamilyPropositions("dispenser_approached", "pump_grasped", "pump_turned"),
+    "drawer": FamilyPropositions("drawer_approached", "handle_grasped", "drawer_opened"),
 }
 
 FAMILIES: tuple[str, ...] = tuple(FAMILY_PROPOSITIONS)

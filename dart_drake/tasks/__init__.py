@@ -7,6 +7,7 @@ from dart_drake.tasks.base import ArticulatedTask, ContactSummary, TurnTask
 from dart_drake.tasks.box import BoxTask
 from dart_drake.tasks.bucket import BucketTask
 from dart_drake.tasks.dispenser import DispenserTask
+from dart_drake.tasks.drawer import DrawerTask
 from dart_drake.tasks.faucet import FaucetTask
 from dart_drake.tasks.laptop import LaptopTask
 from dart_drake.tasks.toilet import ToiletTask
@@ -14,7 +15,8 @@ from dart_drake.tasks.trashcan import TrashcanTask
 
 TASKS: dict[str, type[ArticulatedTask]] = {
     "toilet": ToiletTask, "laptop": LaptopTask, "faucet": FaucetTask, "bucket": BucketTask,
-    "trashcan": TrashcanTask, "box": BoxTask, "dispenser": DispenserTask}
+    "trashcan": TrashcanTask, "box": BoxTask, "dispenser": DispenserTask,
+    "drawer": DrawerTask}
 
 
 def make_task(plant, obj, palm_body, finger_bodies, arm_bodies, palm_point=None,
@@ -27,5 +29,5 @@ def make_task(plant, obj, palm_body, finger_bodies, arm_bodies, palm_point=None,
 
 
 __all__ = ["ArticulatedTask", "ContactSummary", "TurnTask", "TASKS", "make_task",
-           "BoxTask", "BucketTask", "DispenserTask", "FaucetTask", "LaptopTask",
+           "BoxTask", "BucketTask", "DispenserTask", "DrawerTask", "FaucetTask", "LaptopTask",
            "ToiletTask", "TrashcanTask"]

@@ -28,6 +28,7 @@ from dart_drake.ltl.task_propositions import (
     FAMILY_PROPOSITIONS,
     HAND_RELEASED,
 )
+from dart_drake.models.objects.joints import is_prismatic
 from dart_drake.models.objects.registry import ObjectHandle
 
 FINGERS: tuple[str, ...] = ("ff", "mf", "rf", "lf", "th")
@@ -100,6 +101,10 @@ class ArticulatedTask:
         self.plant = plant
         self.obj = obj
         self.joint = obj.joint
+        # the joint's own getter, bound once: get_angle (rad) or, for a prismatic
+        # joint (the drawer), get_translation (m).
+        self._get_q = (obj.joint.get_translation if is_prismatic(obj.joint)
+                       else obj.joint.get_angle)
         self.handle_frame = obj.grasp_frame
         self.palm_body = palm_body
         self.palm_point = (np.zeros(3) if palm_point is None
@@ -132,7 +137,8 @@ class ArticulatedTask:
         return self.obj.q_goal
 
     def joint_angle(self, plant_context) -> float:
-        return float(self.joint.get_angle(plant_context))
+        """The functional joint's position: rad, or m for a prismatic joint."""
+        return float(self._get_q(plant_context))
 
     def progress(self, plant_context) -> float:
         """1 − |q − q_goal| / |q_start − q_goal|, clipped to [0, 1]."""

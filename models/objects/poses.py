@@ -7,7 +7,9 @@ dict so the station can adjust it (``sample_object_pose`` reads it at call time)
 
 Noise (DexArt's where it has one; ours for the three new families, copied from the
 family each one transfers from in the paper: trashcan←toilet, box←laptop,
-dispenser←faucet):
+dispenser←faucet; the drawer's own: the box's position noise, half its yaw, since a
+drawer is pulled straight out along its axis and a cabinet turned by 60° would put
+its handle out of the arm's reach along that axis):
 
 =========  ===========================  =========
 category   position noise (x and y)     yaw noise
@@ -19,6 +21,7 @@ bucket     uniform ±0.05 m              0°
 trashcan   uniform ±0.20 m              ±45°
 box        uniform ±0.10 m              ±60°
 dispenser  uniform 0 … +0.10 m          ±90°
+drawer     uniform ±0.10 m              ±30°
 =========  ===========================  =========
 
 Yaw is about the object's vertical axis through its origin; z is never perturbed.
@@ -33,7 +36,8 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 NOMINAL_POSE: dict[str, RigidTransform] = {
     c: RigidTransform([0.8, 0.0, 0.0])
-    for c in ("toilet", "laptop", "faucet", "bucket", "trashcan", "box", "dispenser")}
+    for c in ("toilet", "laptop", "faucet", "bucket", "trashcan", "box", "dispenser",
+              "drawer")}
 
 
 @dataclass(frozen=True)
@@ -60,6 +64,7 @@ POSE_NOISE: dict[str, PoseNoise] = {
     "trashcan": PoseNoise(-0.20, 0.20, np.deg2rad(45.0)),
     "box": PoseNoise(-0.10, 0.10, np.deg2rad(60.0)),
     "dispenser": PoseNoise(0.0, 0.10, np.deg2rad(90.0)),
+    "drawer": PoseNoise(-0.10, 0.10, np.deg2rad(30.0)),
 }
 
 

@@ -30,6 +30,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
+from dart_drake.models.objects.joints import set_joint_position
 from dart_drake.models.objects.registry import (
     ObjectHandle,
     add_object,
@@ -62,7 +63,7 @@ class PreviewScene:
 
     def set_joint(self, q: float) -> None:
         ctx = self.plant.GetMyMutableContextFromRoot(self.simulator.get_mutable_context())
-        self.handle.joint.set_angle(ctx, q)
+        set_joint_position(self.handle.joint, ctx, q)
 
     def images(self) -> tuple[np.ndarray, np.ndarray]:
         """(RGB uint8 H×W×3, render labels int32 H×W) at the current state."""

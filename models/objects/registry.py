@@ -28,31 +28,32 @@ from pydrake.multibody.tree import (
     Joint,
     ModelInstanceIndex,
     PlanarJoint,
-    RevoluteJoint,
 )
 
 from dart_drake.models.objects import (
     box,
     bucket,
     dispenser,
+    drawer,
     faucet,
     laptop,
     toilet,
     trashcan,
 )
 from dart_drake.models.objects.common import Family
+from dart_drake.models.objects.joints import FunctionalJoint, set_default_joint_position
 from dart_drake.models.objects.sdf import ModelSpec
 from dart_drake.systems.labels import FUNCTIONAL, OBJECT, label_bodies
 
 FAMILIES: dict[str, Family] = {f.name: f for f in (
     toilet.FAMILY, laptop.FAMILY, faucet.FAMILY, bucket.FAMILY,
-    trashcan.FAMILY, box.FAMILY, dispenser.FAMILY)}
+    trashcan.FAMILY, box.FAMILY, dispenser.FAMILY, drawer.FAMILY)}
 CATEGORIES: tuple[str, ...] = tuple(FAMILIES)
 SPLITS: tuple[str, ...] = ("seen", "unseen")
 #: Committed split sizes (seen, unseen); at least DexArt's for its four categories.
 COUNTS: dict[str, tuple[int, int]] = {
     "toilet": (17, 11), "faucet": (11, 7), "laptop": (11, 6), "bucket": (11, 8),
-    "trashcan": (11, 6), "box": (11, 6), "dispenser": (11, 6)}
+    "trashcan": (11, 6), "box": (11, 6), "dispenser": (11, 6), "drawer": (11, 6)}
 
 _ID_RE = re.compile(r"^([a-z]+)/(seen|unseen)/(\d{3,})$")
 
@@ -139,7 +140,8 @@ def planar_coordinates(X_WF: RigidTransform, X_WO: RigidTransform) -> tuple[np.n
 class ObjectHandle:
     """Handles on one object added to a plant.
 
-    ``joint``: the functional revolute joint; ``grasp_frame``: the frame on the
+    ``joint``: the functional joint (revolute; prismatic for the drawer: positions in m,
+    read and set them through ``dart_drake.models.objects.joints``); ``grasp_frame``: the frame on the
     functional part at its handle/functional point; ``X_WO``: the pose it was added
     at (for the free bucket: its default pose; ``rest_height`` is X_WO's z).
     """
@@ -147,7 +149,7 @@ class ObjectHandle:
     instance_id: str
     category: str
     model_instance: ModelInstanceIndex
-    joint: RevoluteJoint
+    joint: FunctionalJoint
     functional_bodies: list[Body]
     base_body: Body
     q_start: float
@@ -242,7 +244,7 @@ def add_object(plant: MultibodyPlant, instance_id: str, X_WO: RigidTransform | N
         plant.WeldFrames(plant.world_frame(), base_body.body_frame(), X_WO)
     joint = plant.GetJointByName(family.joint_name, instance)
     q_start, q_goal = family.joint_targets(params)
-    joint.set_default_angle(q_start)
+    set_default_joint_position(joint, q_start)
     functional = [plant.GetBodyByName(n, instance) for n in family.functional_links]
     if scene_graph is not None:
         rest = [plant.get_body(b) for b in plant.GetBodyIndices(instance)

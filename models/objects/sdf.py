@@ -142,6 +142,45 @@ class RevoluteJointSpec:
     lower: float
     upper: float
     damping: float
+    kind = "revolute"
+
+    def child_rotation(self, q: float) -> np.ndarray:
+        """Rotation of the child link about the joint at position ``q``."""
+        return axis_angle_matrix(self.axis, q)
+
+    def child_offset(self, q: float) -> np.ndarray:
+        """Translation of the child link at position ``q`` (none for a revolute joint)."""
+        return np.zeros(3)
+
+
+@dataclass(frozen=True)
+class PrismaticJointSpec:
+    """A prismatic joint at the child link's origin: the child translates by q along
+    the unit vector ``axis`` (model frame); limits in metres, damping in N·s/m."""
+
+    name: str
+    parent: str
+    child: str
+    axis: tuple[float, float, float]
+    lower: float
+    upper: float
+    damping: float
+    kind = "prismatic"
+
+    def child_rotation(self, q: float) -> np.ndarray:
+        return np.eye(3)
+
+    def child_offset(self, q: float) -> np.ndarray:
+        a = np.asarray(self.axis, dtype=float)
+        return q * a / np.linalg.norm(a)
+
+
+JointSpec = RevoluteJointSpec | PrismaticJointSpec
+
+
+def prismatic_damping(link: Link, tau: float = 0.1, minimum: float = 0.5) -> float:
+    """Damping b = m / tau (N·s/m: a released sliding part stops within ~tau s), rounded."""
+    return round(max(link.mass / tau, minimum), 4)
 
 
 @dataclass(frozen=True)
@@ -155,7 +194,7 @@ class FrameSpec:
 class ModelSpec:
     name: str
     links: list[Link]
-    joint: RevoluteJointSpec
+    joint: JointSpec
     frames: list[FrameSpec] = field(default_factory=list)
 
     def link(self, name: str) -> Link:
@@ -166,14 +205,16 @@ class ModelSpec:
 
     def bounding_box(self, angles=(0.0,)) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned bounds (lo, hi) of all parts in the model frame, with the joint's
-        child link at each of ``angles`` (radians about the joint axis)."""
+        child link at each of ``angles`` (joint positions: radians about the axis of a
+        revolute joint, metres along the axis of a prismatic one)."""
         lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
         for link in self.links:
             moving = link.name == self.joint.child
             for q in (angles if moving else (0.0,)):
-                rot = axis_angle_matrix(self.joint.axis, q)
+                rot = self.joint.child_rotation(q) if moving else np.eye(3)
+                shift = self.joint.child_offset(q) if moving else np.zeros(3)
                 for p in link.parts:
-                    c = np.array(link.xyz) + rot @ np.array(p.xyz)
+                    c = np.array(link.xyz) + shift + rot @ np.array(p.xyz)
                     h = np.abs(rot) @ p.half_extents_world()
                     lo, hi = np.minimum(lo, c - h), np.maximum(hi, c + h)
         return lo, hi
@@ -263,7 +304,7 @@ def model_to_sdf(model: ModelSpec) -> str:
              f'<model name="{model.name}">']
     for link in model.links:
         lines += _link_sdf(link)
-    lines += [f'  <joint name="{j.name}" type="revolute">',
+    lines += [f'  <joint name="{j.name}" type="{j.kind}">',
               f"    <parent>{j.parent}</parent><child>{j.child}</child>",
               "    <pose>0 0 0 0 0 0</pose>",
               f"    <axis><xyz>{_vec(j.axis)}</xyz>",
