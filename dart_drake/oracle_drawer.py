@@ -7,11 +7,12 @@ turning: ``follow``, ``offset_follow`` and ``tilt`` do not apply), and the actua
 lead points along the axis towards the goal. Joint positions, ``overshoot`` and
 ``stall_angle`` are in metres.
 
-``drawer_strokes``: one stroke, an under-hook. The hand lies horizontal in front of
-the handle, palm up, fingers pointing into the cabinet (+x of the object frame) in the
-``hook`` shape; it comes up from below so that the curled fingertips rise behind the
-bar (or behind a knob's head, under its neck; under a tab's downturned edge), then
-pulls the drawer out along its axis.
+``drawer_strokes``: one stroke, a wrap from below. The hand points down in front of
+the handle, palm towards the cabinet (+x of the object frame), fingers in the ``hook``
+shape (tips pointing into the cabinet); after a staging pose further in front it moves
+in below the handle and comes up until the middle phalanges are under it, the tips in
+the gap behind it; the ``wrap`` shape then curls the tips up behind the bar (the knob's
+head, the tab's downturned edge) and the hand pulls the drawer out along its axis.
 """
 
 from __future__ import annotations
@@ -25,27 +26,23 @@ from dart_drake.oracle import JointState, Oracle
 from dart_drake.oracle_geometry import palm_rotation
 from dart_drake.oracle_params import Stroke
 
-#: Palm centre minus the fingertip hook's inner corner (O axes, hook shape, palm up).
-HOOK_REACH = np.array([-0.105, 0.0, -0.030])
+#: The staging pose before the pre-grasp: this much further in front of the handle
+#: (O axes), so that the hand comes in below the handle instead of down through it.
+STAGE_OFFSET = np.array([-0.10, 0.0, 0.0])
 
 
 def drawer_strokes(obj: ObjectHandle) -> tuple[Stroke, ...]:
-    """The under-hook stroke of a drawer instance (see the module docstring)."""
+    """The wrap stroke of a drawer instance (see the module docstring): the palm centre
+    1.5 cm in front of the handle's grasp point and 0.111 m above the handle's lowest
+    point (the bar's or the knob head's bottom, the tab edge's lower end)."""
     p = obj.params
-    if p.handle_type == "bar":
-        behind = p.handle_radius + 0.5 * p.standoff  # bar centre -> middle of the gap
-        up = 0.0
-    elif p.handle_type == "knob":
-        behind = 0.007 + 0.5 * p.standoff  # head centre -> middle of the neck
-        up = -0.4 * p.knob_radius  # fingertips under the neck
-    else:
-        behind, up = -0.010, 0.0  # under the tab, in front of its downturned edge
-    offset = tuple(HOOK_REACH + np.array([behind, 0.0, up]))
-    hook = Stroke(anchor="grasp", palm_offset=offset, offset_follow=0.0, normal=(0.0, 0.0, 1.0),
-                  fingers=(1.0, 0.0, 0.0), follow=0.0, pre_offset=(0.0, 0.0, -0.06),
-                  hand_pre="hook", hand_grasp="hook", lead=0.04, end_progress=0.9,
-                  overshoot=0.02, stall_steps=30, stall_angle=0.004, v_actuate=0.12,
-                  retreat=(0.0, 0.0, -0.05), timeout=80)
+    below = {"bar": p.handle_radius, "knob": p.knob_radius, "tab": 0.0}[p.handle_type]
+    hook = Stroke(anchor="grasp", palm_offset=(-0.015, 0.0, 0.111 - below), offset_follow=0.0,
+                  normal=(1.0, 0.0, 0.0), fingers=(0.0, 0.0, -1.0), follow=0.0,
+                  pre_offset=(0.0, 0.0, -0.05), hand_pre="hook", hand_grasp="wrap",
+                  grasp_steps=12, lead=0.04, end_progress=0.9, overshoot=0.02,
+                  stall_steps=30, stall_angle=0.004, v_actuate=0.12,
+                  retreat=(-0.05, 0.0, 0.0), timeout=80)
     return (hook,)
 
 
@@ -55,6 +52,27 @@ class SlideOracle(Oracle):
     def __init__(self, plant, robot, obj: ObjectHandle, strokes=None, **kw) -> None:
         super().__init__(plant, robot, obj,
                          drawer_strokes(obj) if strokes is None else strokes, **kw)
+
+    def reset(self, plant_context) -> None:
+        super().reset(plant_context)
+        self._staged = False
+
+    def act(self, ctx) -> np.ndarray:
+        """``Oracle.act`` with a staging phase before every pre-grasp: the palm first
+        goes to the pre-grasp pose moved ``STAGE_OFFSET`` towards the robot."""
+        if self.phase == "release":
+            self._staged = False
+        if (self.phase != "pregrasp" or self._staged or self._stroke >= len(self.strokes)):
+            return super().act(ctx)
+        self._ctx = ctx
+        self._t += 1
+        s = self.strokes[self._stroke]
+        js = self.joint_state(ctx)
+        goal = self.target_pose(s, js, js.q, np.asarray(s.pre_offset, float) + STAGE_OFFSET)
+        tw, ep, er = self.twist_towards(self.palm_pose(ctx), goal, s.v_fast)
+        if (ep < 0.03 and er < 0.15) or self._t > s.timeout:
+            self._staged, self._t = True, 0
+        return self.action(tw, self._hand(s.hand_pre))
 
     def _axis_O(self) -> np.ndarray:
         return joint_axis(self.obj.joint)
