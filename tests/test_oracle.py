@@ -73,7 +73,7 @@ def test_every_family_has_strokes_with_known_hand_shapes():
     names = ["WRJ1", "WRJ0", "FFJ3", "FFJ2", "FFJ1", "MFJ3", "MFJ2", "MFJ1", "RFJ3", "RFJ2",
              "RFJ1", "LFJ4", "LFJ3", "LFJ2", "LFJ1", "THJ4", "THJ3", "THJ2", "THJ1", "THJ0"]
     assert set(FAMILY_STROKES) == {"toilet", "laptop", "faucet", "bucket", "trashcan", "box",
-                                   "dispenser"}
+                                   "dispenser", "drawer"}
     for shape in HAND_SHAPES.values():
         assert hand_vector(shape, names).shape == (20,)
     with pytest.raises(ValueError, match="unknown joints"):

@@ -33,6 +33,7 @@ EXPECTED = {
     "trashcan": ("trashcan_approached", "lid_grasped", "lid_opened"),
     "box": ("box_approached", "lid_grasped", "lid_opened"),
     "dispenser": ("dispenser_approached", "pump_grasped", "pump_turned"),
+    "drawer": ("drawer_approached", "handle_grasped", "drawer_opened"),
 }
 
 

@@ -17,6 +17,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
 from dart_drake.models.objects import poses
+from dart_drake.models.objects.joints import set_joint_position
 from dart_drake.models.objects.registry import (
     CATEGORIES,
     COUNTS,
@@ -32,7 +33,7 @@ from dart_drake.models.objects.registry import (
 from dart_drake.models.objects.splits import compute_splits, load_splits
 
 DEXART_MIN = {"toilet": (17, 11), "faucet": (11, 7), "laptop": (11, 6), "bucket": (11, 8),
-              "trashcan": (11, 6), "box": (11, 6), "dispenser": (11, 6)}
+              "trashcan": (11, 6), "box": (11, 6), "dispenser": (11, 6), "drawer": (11, 6)}
 
 
 def test_counts_and_ids():
@@ -109,11 +110,12 @@ def test_out_of_range_params_name_the_parameter(category):
         dataclasses.replace(params, **{choice: "no_such_shape"})
 
 
-def test_sdf_is_valid_xml_with_one_passive_revolute_joint():
+def test_sdf_is_valid_xml_with_one_passive_functional_joint():
     for category in CATEGORIES:
         root = ET.fromstring(instance_sdf(f"{category}/unseen/001"))
         joints = root.findall("./model/joint")
-        assert len(joints) == 1 and joints[0].get("type") == "revolute"
+        kind = "prismatic" if category == "drawer" else "revolute"
+        assert len(joints) == 1 and joints[0].get("type") == kind
         assert root.find("./model/frame[@name='grasp_point']") is not None
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.004), builder)
@@ -121,7 +123,8 @@ def test_sdf_is_valid_xml_with_one_passive_revolute_joint():
         add_object(plant, f"{category}/seen/000", RigidTransform([k * 1.0, 0, 0]))
     plant.Finalize()
     assert plant.num_actuators() == 0  # objects are passive
-    assert plant.num_positions() == 6 + 7 + 1  # six hinges, the bucket's free body + handle
+    # six hinges, the drawer's slide, the bucket's free body + handle
+    assert plant.num_positions() == 6 + 1 + 7 + 1
 
 
 def test_functional_part_has_no_gravity_torque():
@@ -133,7 +136,7 @@ def test_functional_part_has_no_gravity_torque():
         plant.Finalize()
         ctx = plant.CreateDefaultContext()
         for q in np.linspace(h.q_start, h.q_goal, 5):
-            h.joint.set_angle(ctx, q)
+            set_joint_position(h.joint, ctx, q)
             tau = plant.CalcGravityGeneralizedForces(ctx)
             assert abs(tau[h.joint.velocity_start()]) < 1e-9
 

@@ -14,6 +14,13 @@ from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from dart_drake.models.objects.joints import (
+    is_prismatic,
+    joint_position,
+    joint_rate,
+    set_joint_position,
+    set_joint_rate,
+)
 from dart_drake.models.objects.registry import add_object, all_instances, joint_targets
 
 ALL = all_instances()
@@ -29,7 +36,10 @@ def _scene(instance_id: str, drive_to: float | None = None):
     handle = add_object(plant, instance_id, X_WO)
     if drive_to is not None:
         actuator = plant.AddJointActuator("drive", handle.joint, 50.0)
-        actuator.set_controller_gains(PdControllerGains(p=5.0, d=0.2))
+        # a drawer's slide has a damping of m / 0.1 s (5-15 N·s/m): a stiffer drive
+        gains = (PdControllerGains(p=500.0, d=5.0) if is_prismatic(handle.joint)
+                 else PdControllerGains(p=5.0, d=0.2))
+        actuator.set_controller_gains(gains)
     plant.Finalize()
     if drive_to is not None:
         builder.ExportInput(plant.get_desired_state_input_port(handle.model_instance), "xd")
@@ -56,9 +66,9 @@ def test_instances_load_with_unique_names_in_one_plant():
 def test_at_rest_no_drift(instance_id):
     simulator, plant, h, ctx = _scene(instance_id)
     X0 = h.base_body.EvalPoseInWorld(ctx)
-    assert h.joint.get_angle(ctx) == pytest.approx(h.q_start)
+    assert joint_position(h.joint, ctx) == pytest.approx(h.q_start)
     simulator.AdvanceTo(1.0)
-    assert abs(h.joint.get_angle(ctx) - h.q_start) < 0.01
+    assert abs(joint_position(h.joint, ctx) - h.q_start) < 0.01
     X1 = h.base_body.EvalPoseInWorld(ctx)
     assert np.linalg.norm(X1.translation() - X0.translation()) < 2e-3
     assert X1.rotation().multiply(X0.rotation().inverse()).ToAngleAxis().angle() < 0.01
@@ -69,21 +79,25 @@ def test_at_rest_no_drift(instance_id):
 def test_left_at_intermediate_angle_stays(instance_id):
     simulator, plant, h, ctx = _scene(instance_id)
     q_mid = 0.5 * (h.q_start + h.q_goal)
-    h.joint.set_angle(ctx, q_mid)
+    set_joint_position(h.joint, ctx, q_mid)
     simulator.AdvanceTo(1.0)
-    assert abs(h.joint.get_angle(ctx) - q_mid) < np.deg2rad(2.0)
+    # < 2° (a drawer: < 2 mm)
+    assert abs(joint_position(h.joint, ctx) - q_mid) < (
+        0.002 if is_prismatic(h.joint) else np.deg2rad(2.0))
 
 
 @pytest.mark.parametrize("instance_id", ALL)
 def test_released_while_moving_stops(instance_id):
-    """Damping: a part let go at 1 rad/s mid-range coasts < 0.2 rad and comes to rest."""
+    """Damping: a part let go at 1 rad/s mid-range coasts < 0.2 rad and comes to rest (a
+    drawer let go at 0.3 m/s coasts < 0.05 m)."""
     simulator, plant, h, ctx = _scene(instance_id)
     q_mid = 0.5 * (h.q_start + h.q_goal)
-    h.joint.set_angle(ctx, q_mid)
-    h.joint.set_angular_rate(ctx, 1.0 if h.q_goal > h.q_start else -1.0)
+    speed, coast = (0.3, 0.05) if is_prismatic(h.joint) else (1.0, 0.2)
+    set_joint_position(h.joint, ctx, q_mid)
+    set_joint_rate(h.joint, ctx, speed if h.q_goal > h.q_start else -speed)
     simulator.AdvanceTo(1.0)
-    assert abs(h.joint.get_angle(ctx) - q_mid) < 0.2
-    assert abs(h.joint.get_angular_rate(ctx)) < 1e-2
+    assert abs(joint_position(h.joint, ctx) - q_mid) < coast
+    assert abs(joint_rate(h.joint, ctx)) < 1e-2
 
 
 @pytest.mark.parametrize("instance_id", ALL)
@@ -91,7 +105,7 @@ def test_pd_drive_moves_joint_from_start_to_goal(instance_id):
     _, q_goal = joint_targets(instance_id)
     simulator, plant, h, ctx = _scene(instance_id, drive_to=q_goal)
     simulator.AdvanceTo(2.0)
-    q = h.joint.get_angle(ctx)
+    q = joint_position(h.joint, ctx)
     span = abs(h.q_goal - h.q_start)
     assert 1.0 - abs(q - h.q_goal) / span > 0.97, (q, h.q_start, h.q_goal)
 
@@ -113,7 +127,7 @@ def test_locked_base_can_be_moved_per_context_and_stays():
     h.joint.set_angle(ctx, 0.7)
     simulator.AdvanceTo(1.0)  # no floor: only the lock holds the toilet up
     assert h.base_body.EvalPoseInWorld(ctx).IsNearlyEqualTo(X_new, 1e-9)
-    assert h.joint.get_angle(ctx) == pytest.approx(0.7, abs=1e-6)
+    assert joint_position(h.joint, ctx) == pytest.approx(0.7, abs=1e-6)
     with pytest.raises(ValueError, match="planar"):  # tilted: not an (x, y, yaw) pose
         h.set_pose(ctx, RigidTransform(RollPitchYaw(0.2, 0.0, 0.0), [0.9, -0.2, 0.0]))
     welded = _scene("toilet/seen/004")[2]

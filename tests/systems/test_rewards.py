@@ -39,7 +39,7 @@ def _nonzero(terms: dict) -> dict:
 
 def test_every_family_has_a_reward_and_all_terms_are_reported():
     assert set(FAMILY_REWARDS) == {"toilet", "laptop", "faucet", "bucket", "trashcan", "box",
-                                   "dispenser"}
+                                   "dispenser", "drawer"}
     terms = dense_reward_terms(FAMILY_REWARDS["laptop"], _x())
     assert tuple(terms) == TERM_NAMES
 

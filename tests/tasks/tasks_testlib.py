@@ -19,6 +19,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, Multibod
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.framework import DiagramBuilder
 
+from dart_drake.models.objects.joints import set_joint_position
 from dart_drake.models.objects.registry import ObjectHandle, add_object
 from dart_drake.tasks import TASKS
 from dart_drake.tasks.base import FINGERS, ArticulatedTask
@@ -50,7 +51,7 @@ class Scene:
         return self.obj.grasp_frame.CalcPoseInWorld(self.context).translation()
 
     def set_joint(self, q: float) -> None:
-        self.obj.joint.set_angle(self.context, q)
+        set_joint_position(self.obj.joint, self.context, q)
 
 
 def _sphere_body(plant, name: str, hydro: bool = False):
