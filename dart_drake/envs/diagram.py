@@ -48,7 +48,7 @@ from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.family_config import HOME_PALM_HEIGHT, family_view
 from dart_drake.envs.station import EnvStation, arm_q_for_palm_height, build_env_station
 from dart_drake.ltl import Vocabulary, parse
-from dart_drake.ltl.task_propositions import all_propositions
+from dart_drake.ltl.task_propositions import vocabulary_propositions
 from dart_drake.models.robot import PALM_CENTER_P
 from dart_drake.systems.command import CONTROL_PERIOD, CommandSystem
 from dart_drake.systems.imagined_fingers import ImaginedFingersSystem
@@ -62,8 +62,10 @@ from dart_drake.tasks import make_task
 
 @functools.lru_cache(maxsize=1)
 def ltl_vocabulary() -> Vocabulary:
-    """One vocabulary for every family (token ids comparable across categories)."""
-    return Vocabulary(all_propositions())
+    """One vocabulary for every family (token ids comparable across categories): the
+    sorted names of the first seven families, then those later families add."""
+    core, appended = vocabulary_propositions()
+    return Vocabulary(core, appended=appended)
 
 
 @functools.lru_cache(maxsize=1)

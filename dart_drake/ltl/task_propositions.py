@@ -57,6 +57,25 @@ def family_propositions(family: str) -> frozenset[str]:
     return frozenset(FAMILY_PROPOSITIONS[family]) | frozenset(SHARED_PROPOSITIONS)
 
 
+#: The families whose propositions form the sorted core of the shared vocabulary: the
+#: first seven. A family registered later appends its new names (in registration
+#: order), so adding a family never changes the token id of an existing name.
+VOCABULARY_CORE_FAMILIES: tuple[str, ...] = (
+    "toilet", "laptop", "faucet", "bucket", "trashcan", "box", "dispenser")
+
+
+def vocabulary_propositions() -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(core, appended): the sorted names of the core families plus the shared ones, and
+    the names that later families add, in registration order (for
+    ``Vocabulary(core, appended=appended)``)."""
+    core = set(SHARED_PROPOSITIONS)
+    for family in VOCABULARY_CORE_FAMILIES:
+        core |= set(FAMILY_PROPOSITIONS[family])
+    later = [n for f in FAMILIES if f not in VOCABULARY_CORE_FAMILIES
+             for n in FAMILY_PROPOSITIONS[f] if n not in core]
+    return tuple(sorted(core)), tuple(dict.fromkeys(later))
+
+
 def all_propositions() -> frozenset[str]:
     """Union of the propositions of all families (e.g. for a shared Vocabulary)."""
     out: set[str] = set(SHARED_PROPOSITIONS)

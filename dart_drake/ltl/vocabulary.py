@@ -2,8 +2,11 @@
 
 Ids: ``0`` = ``<pad>``, ``1`` = ``<unk>``, then the operator words of
 :data:`dart_drake.ltl.prefix.OPERATOR_WORDS` in a fixed order, then the
-proposition names sorted alphabetically. The same proposition list therefore
-always gives the same ids.
+proposition names sorted alphabetically, then (optionally) ``appended`` names in
+the order given. The same proposition lists therefore always give the same ids, and
+appending names never changes the ids of the others (the shared env vocabulary
+appends the propositions of families added after the first seven, so adding a family
+keeps every trained encoder's and recorded episode's token ids valid).
 """
 
 from __future__ import annotations
@@ -29,12 +32,16 @@ class Vocabulary:
     pad_id = 0
     unk_id = 1
 
-    def __init__(self, propositions: Iterable[str] = ()) -> None:
+    def __init__(self, propositions: Iterable[str] = (), appended: Iterable[str] = ()
+                 ) -> None:
         props = sorted(set(propositions))
-        for p in props:
+        extra = [p for p in dict.fromkeys(appended) if p not in set(props)]
+        for p in (*props, *extra):
             if not isinstance(p, str) or not PROP_RE.match(p) or p in KEYWORDS:
                 raise ValueError(f"propositions: invalid proposition name {p!r}")
-        self._words: tuple[str, ...] = SPECIAL_WORDS + OPERATOR_WORDS + tuple(props)
+        self._words: tuple[str, ...] = (SPECIAL_WORDS + OPERATOR_WORDS + tuple(props)
+                                        + tuple(extra))
+        self._num_appended = len(extra)
         self._ids = {w: i for i, w in enumerate(self._words)}
 
     @classmethod
@@ -108,7 +115,10 @@ class Vocabulary:
         return out
 
     def to_dict(self) -> dict:
-        return {"format": _FORMAT, "words": list(self._words)}
+        out = {"format": _FORMAT, "words": list(self._words)}
+        if self._num_appended:
+            out["appended"] = self._num_appended  # the last words, in their given order
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> Vocabulary:
@@ -118,9 +128,15 @@ class Vocabulary:
         fixed = SPECIAL_WORDS + OPERATOR_WORDS
         if words[: len(fixed)] != fixed:
             raise ValueError(f"words: must start with {list(fixed)!r}, got {list(words)!r}")
-        vocab = cls(words[len(fixed):])
+        n = data.get("appended", 0)
+        if not isinstance(n, int) or not 0 <= n <= len(words) - len(fixed):
+            raise ValueError(f"appended: must be a word count in [0, "
+                             f"{len(words) - len(fixed)}], got {n!r}")
+        cut = len(words) - n
+        vocab = cls(words[len(fixed):cut], appended=words[cut:])
         if vocab.words != words:
-            raise ValueError("words: propositions must be unique and sorted")
+            raise ValueError("words: propositions must be unique and sorted (before the "
+                             "appended ones)")
         return vocab
 
     def save(self, path: str | Path) -> None:

@@ -117,3 +117,30 @@ def test_every_progressed_formula_encodes() -> None:
     for sigma in ({"toilet_approached"}, {"lid_grasped"}, {"lid_opened"}):
         f = progress(f, frozenset(sigma))
         assert vocab.decode(vocab.encode_formula(f, 16)) == tokens(f)
+
+
+def test_appended_names_keep_the_ids_of_the_others_and_round_trip():
+    base = Vocabulary(["lid_opened", "box_approached"])
+    grown = Vocabulary(["lid_opened", "box_approached"], appended=["drawer_opened", "lid_opened"])
+    assert grown.words[:len(base)] == base.words  # appended after the sorted core
+    assert grown.propositions == ("box_approached", "lid_opened", "drawer_opened")
+    assert Vocabulary.from_dict(grown.to_dict()) == grown
+    assert "appended" not in base.to_dict()  # old files stay as they were
+    bad = dict(grown.to_dict(), appended=7)
+    with pytest.raises(ValueError, match="appended"):
+        Vocabulary.from_dict(bad)
+
+
+def test_env_vocabulary_appends_the_drawer_after_the_first_seven_families():
+    from dart_drake.envs.diagram import ltl_vocabulary
+    from dart_drake.ltl.task_propositions import (
+        FAMILY_PROPOSITIONS,
+        SHARED_PROPOSITIONS,
+        VOCABULARY_CORE_FAMILIES,
+    )
+
+    core = set(SHARED_PROPOSITIONS).union(*(FAMILY_PROPOSITIONS[f]
+                                            for f in VOCABULARY_CORE_FAMILIES))
+    vocab = ltl_vocabulary()
+    assert vocab.words[:len(Vocabulary(core))] == Vocabulary(core).words
+    assert vocab.propositions[-2:] == ("drawer_approached", "drawer_opened")
