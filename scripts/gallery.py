@@ -65,6 +65,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cols", type=int, default=6, help="tiles per grid row")
     parser.add_argument("--state", choices=list(STATES), default="mid",
                         help="functional joint: start (closed), mid (45%% open) or goal")
+    parser.add_argument("--overview", action="store_true",
+                        help="render only overview.png (seen/000 of every family in "
+                             "--categories)")
     parser.add_argument("--test", action="store_true",
                         help="smoke mode: render 2 instances into a temporary folder")
     args = parser.parse_args(argv)
@@ -82,18 +85,23 @@ def main(argv: list[str] | None = None) -> int:
             return 0 if ok else 1
     args.out.mkdir(parents=True, exist_ok=True)
     overview = []
-    for category in args.categories:
+    if args.overview:
+        overview = [render_tile(list_instances(c, "seen")[0], args.width, args.height,
+                                args.state) for c in args.categories]
+    # overview.png shows every family: a run over some families leaves it alone
+    full = set(args.categories) == set(CATEGORIES) and "seen" in args.splits
+    for category in ([] if args.overview else args.categories):
         for split in args.splits:
             ids = list_instances(category, split)
             tiles = [render_tile(i, args.width, args.height, args.state) for i in ids]
             path = args.out / f"{category}_{split}.png"
             save_png(grid(tiles, args.cols), path)
             print(f"wrote {path} ({len(ids)} instances)")
-            if split == "seen":
+            if split == "seen" and full:
                 overview.append(tiles[0])
     if overview:
         path = args.out / "overview.png"
-        save_png(grid(overview, min(len(overview), 7)), path)
+        save_png(grid(overview, min(len(overview), 8)), path)
         print(f"wrote {path}")
     print(f"done in {time.perf_counter() - t0:.1f}s")
     return 0
