@@ -46,7 +46,6 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from dart_drake.models.objects.joints import joint_position, set_joint_position, set_joint_rate
 from dart_drake.models.objects.registry import instance_seed, parse_instance_id
 from dart_drake.systems.command import ACTION_SIZE, MAX_LINEAR
 
@@ -216,12 +215,11 @@ def capture_episode(env, instance_id: str, seed: int, config: CaptureConfig) -> 
     obs, _ = env.reset(seed=int(seed), options={"instance_id": instance_id})
     ed = base.current
     task, plant_ctx = ed.task, base.plant_context
-    q0 = joint_position(task.joint, plant_ctx)
+    q0 = task.obj.joint_position(plant_ctx)
     if config.randomize_joint:
         lo, hi = sorted((task.q_start, task.q_goal))
         q0 = float(rng.uniform(lo, hi))
-        set_joint_position(task.joint, plant_ctx, q0)
-        set_joint_rate(task.joint, plant_ctx, 0.0)
+        task.obj.set_joint_position(plant_ctx, q0, 0.0)
     locked = bool(rng.uniform() < config.lock_joint_prob)
     if locked:
         task.joint.Lock(plant_ctx)

@@ -184,7 +184,7 @@ def build_model(p: DrawerParams, name: str = "drawer") -> ModelSpec:
     fh, fw, ft = ho - 2 * GAP, wi - 2 * GAP, p.front_thickness
     x_face = -d / 2.0  # the cabinet's (and a closed drawer front's) outer face
     centres = [z0 + h - t - ho / 2.0 - k * (ho + t) for k in range(p.num_drawers)]
-    for k, z in enumerate(centres[1:], start=1):
+    for z in centres[1:]:
         base.parts.append(Part("box", (d - t, wi, t), (-t / 2.0, 0.0, z + ho / 2.0 + t / 2.0),
                                color=BROWN))  # divider above drawer k
         base.parts.append(Part("box", (ft, fw, fh), (x_face + ft / 2.0, 0.0, z), color=WHITE))

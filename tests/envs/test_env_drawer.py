@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from dart_drake.envs import DartEnv
-from dart_drake.oracle_episode import run_env_episode
+from dart_drake.oracle import run_env_episode
 
 
 @pytest.fixture(scope="module")

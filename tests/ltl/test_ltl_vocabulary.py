@@ -133,13 +133,10 @@ def test_appended_names_keep_the_ids_of_the_others_and_round_trip():
 
 def test_env_vocabulary_appends_the_drawer_after_the_first_seven_families():
     from dart_drake.envs.diagram import ltl_vocabulary
-    from dart_drake.ltl.task_propositions import (
-        FAMILY_PROPOSITIONS,
-        SHARED_PROPOSITIONS,
-        VOCABULARY_CORE_FAMILIES,
-    )
+    from dart_drake.families import get_family
+    from dart_drake.ltl.task_propositions import SHARED_PROPOSITIONS, VOCABULARY_CORE_FAMILIES
 
-    core = set(SHARED_PROPOSITIONS).union(*(FAMILY_PROPOSITIONS[f]
+    core = set(SHARED_PROPOSITIONS).union(*(get_family(f).propositions
                                             for f in VOCABULARY_CORE_FAMILIES))
     vocab = ltl_vocabulary()
     assert vocab.words[:len(Vocabulary(core))] == Vocabulary(core).words

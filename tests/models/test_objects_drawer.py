@@ -13,12 +13,6 @@ from pydrake.multibody.tree import PrismaticJoint
 from pydrake.systems.framework import DiagramBuilder
 
 from dart_drake.models.objects.drawer import SEEN, DrawerParams, build_model
-from dart_drake.models.objects.joints import (
-    is_prismatic,
-    joint_axis,
-    joint_position,
-    set_joint_position,
-)
 from dart_drake.models.objects.registry import add_object, instance_params, list_instances
 from dart_drake.models.objects.splits import unseen_feature
 
@@ -35,13 +29,13 @@ def test_joint_is_prismatic_and_pulls_the_handle_towards_the_front():
     X_WO = RigidTransform(RollPitchYaw(0.0, 0.0, yaw), [0.8, 0.05, 0.0])
     plant, h, ctx = _added("drawer/seen/003", X_WO)
     p = instance_params("drawer/seen/003")
-    assert isinstance(h.joint, PrismaticJoint) and is_prismatic(h.joint)
+    assert isinstance(h.joint, PrismaticJoint)
     assert (h.q_start, h.q_goal) == (0.0, p.travel)
     assert h.joint.position_upper_limit() == pytest.approx(p.travel)
-    np.testing.assert_allclose(joint_axis(h.joint), [-1.0, 0.0, 0.0])
-    assert joint_position(h.joint, ctx) == 0.0
+    np.testing.assert_allclose(h.joint.translation_axis(), [-1.0, 0.0, 0.0])
+    assert h.joint_position(ctx) == 0.0
     g0 = h.grasp_frame.CalcPoseInWorld(ctx).translation()
-    set_joint_position(h.joint, ctx, 0.1)
+    h.set_joint_position(ctx, 0.1)
     g1 = h.grasp_frame.CalcPoseInWorld(ctx).translation()
     front_W = X_WO.rotation().multiply([-1.0, 0.0, 0.0])  # the object's front, world
     np.testing.assert_allclose(g1 - g0, 0.1 * front_W, atol=1e-12)

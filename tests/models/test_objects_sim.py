@@ -10,17 +10,10 @@ import pytest
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
-from pydrake.multibody.tree import PdControllerGains
+from pydrake.multibody.tree import PdControllerGains, PrismaticJoint
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from dart_drake.models.objects.joints import (
-    is_prismatic,
-    joint_position,
-    joint_rate,
-    set_joint_position,
-    set_joint_rate,
-)
 from dart_drake.models.objects.registry import add_object, all_instances, joint_targets
 
 ALL = all_instances()
@@ -37,7 +30,7 @@ def _scene(instance_id: str, drive_to: float | None = None):
     if drive_to is not None:
         actuator = plant.AddJointActuator("drive", handle.joint, 50.0)
         # a drawer's slide has a damping of m / 0.1 s (5-15 N·s/m): a stiffer drive
-        gains = (PdControllerGains(p=500.0, d=5.0) if is_prismatic(handle.joint)
+        gains = (PdControllerGains(p=500.0, d=5.0) if isinstance(handle.joint, PrismaticJoint)
                  else PdControllerGains(p=5.0, d=0.2))
         actuator.set_controller_gains(gains)
     plant.Finalize()
@@ -66,9 +59,9 @@ def test_instances_load_with_unique_names_in_one_plant():
 def test_at_rest_no_drift(instance_id):
     simulator, plant, h, ctx = _scene(instance_id)
     X0 = h.base_body.EvalPoseInWorld(ctx)
-    assert joint_position(h.joint, ctx) == pytest.approx(h.q_start)
+    assert h.joint_position(ctx) == pytest.approx(h.q_start)
     simulator.AdvanceTo(1.0)
-    assert abs(joint_position(h.joint, ctx) - h.q_start) < 0.01
+    assert abs(h.joint_position(ctx) - h.q_start) < 0.01
     X1 = h.base_body.EvalPoseInWorld(ctx)
     assert np.linalg.norm(X1.translation() - X0.translation()) < 2e-3
     assert X1.rotation().multiply(X0.rotation().inverse()).ToAngleAxis().angle() < 0.01
@@ -79,11 +72,11 @@ def test_at_rest_no_drift(instance_id):
 def test_left_at_intermediate_angle_stays(instance_id):
     simulator, plant, h, ctx = _scene(instance_id)
     q_mid = 0.5 * (h.q_start + h.q_goal)
-    set_joint_position(h.joint, ctx, q_mid)
+    h.set_joint_position(ctx, q_mid)
     simulator.AdvanceTo(1.0)
     # < 2° (a drawer: < 2 mm)
-    assert abs(joint_position(h.joint, ctx) - q_mid) < (
-        0.002 if is_prismatic(h.joint) else np.deg2rad(2.0))
+    assert abs(h.joint_position(ctx) - q_mid) < (
+        0.002 if isinstance(h.joint, PrismaticJoint) else np.deg2rad(2.0))
 
 
 @pytest.mark.parametrize("instance_id", ALL)
@@ -92,12 +85,11 @@ def test_released_while_moving_stops(instance_id):
     drawer let go at 0.3 m/s coasts < 0.05 m)."""
     simulator, plant, h, ctx = _scene(instance_id)
     q_mid = 0.5 * (h.q_start + h.q_goal)
-    speed, coast = (0.3, 0.05) if is_prismatic(h.joint) else (1.0, 0.2)
-    set_joint_position(h.joint, ctx, q_mid)
-    set_joint_rate(h.joint, ctx, speed if h.q_goal > h.q_start else -speed)
+    speed, coast = (0.3, 0.05) if isinstance(h.joint, PrismaticJoint) else (1.0, 0.2)
+    h.set_joint_position(ctx, q_mid, speed if h.q_goal > h.q_start else -speed)
     simulator.AdvanceTo(1.0)
-    assert abs(joint_position(h.joint, ctx) - q_mid) < coast
-    assert abs(joint_rate(h.joint, ctx)) < 1e-2
+    assert abs(h.joint_position(ctx) - q_mid) < coast
+    assert abs(h.joint.GetOneVelocity(ctx)) < 1e-2
 
 
 @pytest.mark.parametrize("instance_id", ALL)
@@ -105,7 +97,7 @@ def test_pd_drive_moves_joint_from_start_to_goal(instance_id):
     _, q_goal = joint_targets(instance_id)
     simulator, plant, h, ctx = _scene(instance_id, drive_to=q_goal)
     simulator.AdvanceTo(2.0)
-    q = joint_position(h.joint, ctx)
+    q = h.joint_position(ctx)
     span = abs(h.q_goal - h.q_start)
     assert 1.0 - abs(q - h.q_goal) / span > 0.97, (q, h.q_start, h.q_goal)
 
@@ -127,7 +119,7 @@ def test_locked_base_can_be_moved_per_context_and_stays():
     h.joint.set_angle(ctx, 0.7)
     simulator.AdvanceTo(1.0)  # no floor: only the lock holds the toilet up
     assert h.base_body.EvalPoseInWorld(ctx).IsNearlyEqualTo(X_new, 1e-9)
-    assert joint_position(h.joint, ctx) == pytest.approx(0.7, abs=1e-6)
+    assert h.joint_position(ctx) == pytest.approx(0.7, abs=1e-6)
     with pytest.raises(ValueError, match="planar"):  # tilted: not an (x, y, yaw) pose
         h.set_pose(ctx, RigidTransform(RollPitchYaw(0.2, 0.0, 0.0), [0.9, -0.2, 0.0]))
     welded = _scene("toilet/seen/004")[2]

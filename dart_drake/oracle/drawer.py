@@ -1,4 +1,5 @@
-"""The scripted oracle's strategy for sliding parts (the drawer's prismatic joint).
+"""The scripted oracle's strategy for sliding parts (the drawer's prismatic joint; the
+drawer spec's ``oracle_factory`` and ``oracle_strokes``).
 
 ``SlideOracle`` is the phase machine of :class:`dart_drake.oracle.Oracle` with the
 part's motion model changed from a rotation about the joint axis to a translation
@@ -20,11 +21,10 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from dart_drake.models.objects.joints import joint_axis, joint_position
 from dart_drake.models.objects.registry import ObjectHandle
-from dart_drake.oracle import JointState, Oracle
-from dart_drake.oracle_geometry import palm_rotation
-from dart_drake.oracle_params import Stroke
+from dart_drake.oracle.controller import JointState, Oracle
+from dart_drake.oracle.geometry import palm_rotation
+from dart_drake.oracle.params import Stroke
 
 #: The staging pose before the pre-grasp: this much further in front of the handle
 #: (O axes), so that the hand comes in below the handle instead of down through it.
@@ -75,13 +75,13 @@ class SlideOracle(Oracle):
         return self.action(tw, self._hand(s.hand_pre))
 
     def _axis_O(self) -> np.ndarray:
-        return joint_axis(self.obj.joint)
+        return np.asarray(self.obj.joint.translation_axis(), float)
 
     def joint_state(self, ctx) -> JointState:
         joint = self.obj.joint
         X_WJ = joint.frame_on_parent().CalcPoseInWorld(ctx)
-        axis = X_WJ.rotation().matrix() @ joint_axis(joint)
-        return JointState(q=joint_position(joint, ctx), origin=X_WJ.translation(),
+        axis = X_WJ.rotation().matrix() @ self._axis_O()
+        return JointState(q=self.obj.joint_position(ctx), origin=X_WJ.translation(),
                           axis=axis / np.linalg.norm(axis),
                           X_WF=self.obj.functional_bodies[0].EvalPoseInWorld(ctx),
                           X_WO=self.obj.base_body.EvalPoseInWorld(ctx))
