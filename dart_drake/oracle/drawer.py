@@ -26,9 +26,11 @@ from dart_drake.oracle.controller import JointState, Oracle
 from dart_drake.oracle.geometry import palm_rotation
 from dart_drake.oracle.params import Stroke
 
-#: The staging pose before the pre-grasp: this much further in front of the handle
-#: (O axes), so that the hand comes in below the handle instead of down through it.
-STAGE_OFFSET = np.array([-0.10, 0.0, 0.0])
+#: The staging poses before the pre-grasp, offsets from it (O axes): first well in front
+#: of and above the handle, where the hand turns into its pose clear of the cabinet, then
+#: straight down to the pre-grasp height, so that the hand comes in below the handle
+#: instead of down through it.
+STAGE_OFFSETS = (np.array([-0.12, 0.0, 0.15]), np.array([-0.10, 0.0, 0.0]))
 
 
 def drawer_strokes(obj: ObjectHandle) -> tuple[Stroke, ...]:
@@ -55,23 +57,28 @@ class SlideOracle(Oracle):
 
     def reset(self, plant_context) -> None:
         super().reset(plant_context)
-        self._staged = False
+        self._stage = 0  # index into STAGE_OFFSETS; len(STAGE_OFFSETS): staged
+
+    @property
+    def _staged(self) -> bool:
+        return self._stage >= len(STAGE_OFFSETS)
 
     def act(self, ctx) -> np.ndarray:
-        """``Oracle.act`` with a staging phase before every pre-grasp: the palm first
-        goes to the pre-grasp pose moved ``STAGE_OFFSET`` towards the robot."""
+        """``Oracle.act`` with staging poses before every pre-grasp: the palm first goes
+        to the pre-grasp pose moved by each of ``STAGE_OFFSETS`` in turn."""
         if self.phase == "release":
-            self._staged = False
+            self._stage = 0
         if (self.phase != "pregrasp" or self._staged or self._stroke >= len(self.strokes)):
             return super().act(ctx)
         self._ctx = ctx
         self._t += 1
         s = self.strokes[self._stroke]
         js = self.joint_state(ctx)
-        goal = self.target_pose(s, js, js.q, np.asarray(s.pre_offset, float) + STAGE_OFFSET)
+        offset = np.asarray(s.pre_offset, float) + STAGE_OFFSETS[self._stage]
+        goal = self.target_pose(s, js, js.q, offset)
         tw, ep, er = self.twist_towards(self.palm_pose(ctx), goal, s.v_fast)
         if (ep < 0.03 and er < 0.15) or self._t > s.timeout:
-            self._staged, self._t = True, 0
+            self._stage, self._t = self._stage + 1, 0
         return self.action(tw, self._hand(s.hand_pre))
 
     def _axis_O(self) -> np.ndarray:
