@@ -1,8 +1,6 @@
 """The privileged scripted oracle (``dart_drake/oracle/``).
 
-* ``controller``: :class:`Oracle`, the phase-machine controller, :func:`make_oracle` and
-  :func:`oracle_for` (a family spec's ``oracle_factory`` or the stroke oracle);
-* ``drawer``: the sliding variant ``SlideOracle`` and the drawer's stroke;
+* ``controller``: :class:`Oracle`, the phase-machine controller, and :func:`make_oracle`;
 * ``params``: hand shapes, the ``Stroke`` record and the stroke builders the family
   specs name (``FamilySpec.oracle_strokes``);
 * ``geometry``: rotations and the part's geometry read from the model;
@@ -11,11 +9,12 @@
 * ``evaluation``: many episodes, success tables, shard merging.
 """
 
-from dart_drake.oracle.controller import Oracle, make_oracle, oracle_for
+from dart_drake.oracle.controller import Oracle, make_oracle
 from dart_drake.oracle.episode import (
     HORIZON,
     EpisodeResult,
     episode_pose,
+    make_episode_env,
     run_env_episode,
     run_episode,
 )
@@ -31,7 +30,6 @@ from dart_drake.oracle.evaluation import (
 from dart_drake.oracle.params import HAND_SHAPES, Stroke, hand_vector
 
 __all__ = ["BACKENDS", "HAND_SHAPES", "HORIZON", "EpisodeResult", "EvalConfig", "Oracle",
-           "Stroke", "episode_pose", "evaluate", "hand_vector", "make_oracle",
-           "markdown_table", "merge_shards", "missing_episodes", "oracle_for",
-           "run_env_episode",
+           "Stroke", "episode_pose", "evaluate", "make_episode_env", "hand_vector", "make_oracle",
+           "markdown_table", "merge_shards", "missing_episodes", "run_env_episode",
            "run_episode", "summarize"]
