@@ -245,4 +245,4 @@ def sample(split: str, index: int, rng: np.random.Generator) -> DrawerParams:
 
 FAMILY = Family("drawer", DrawerParams, build_model, sample, in_seen_region, joint_targets,
                 functional_links=("drawer",), joint_name="drawer_joint",
-                unseen_features=UNSEEN_FEATURES)
+                unseen_features=UNSEEN_FEATURES, ranges=RANGES, seen_ranges=SEEN)
