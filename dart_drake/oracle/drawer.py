@@ -10,8 +10,9 @@ lead points along the axis towards the goal. Joint positions, ``overshoot`` and
 
 ``drawer_strokes``: one stroke, a wrap from below. The hand points down in front of
 the handle, palm towards the cabinet (+x of the object frame), fingers in the ``hook``
-shape (tips pointing into the cabinet); after a staging pose further in front it moves
-in below the handle and comes up until the middle phalanges are under it, the tips in
+shape (tips pointing into the cabinet); after two staging poses in front of the cabinet
+(``STAGE_OFFSETS``: high, where it turns, then at the pre-grasp height) it moves in
+below the handle and comes up until the middle phalanges are under it, the tips in
 the gap behind it; the ``wrap`` shape then curls the tips up behind the bar (the knob's
 head, the tab's downturned edge) and the hand pulls the drawer out along its axis.
 """
