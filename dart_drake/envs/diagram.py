@@ -61,7 +61,7 @@ from dart_drake.envs.privileged import Privileged
 from dart_drake.families import get_family
 from dart_drake.families.view import HOME_PALM_HEIGHT
 from dart_drake.ltl import Vocabulary, parse
-from dart_drake.ltl.task_propositions import all_propositions
+from dart_drake.ltl.task_propositions import vocabulary_propositions
 from dart_drake.models.robot import PALM_CENTER_P, arm_q_for_palm_height
 from dart_drake.systems.command import CONTROL_PERIOD, CommandSystem
 from dart_drake.systems.imagined_fingers import ImaginedFingersSystem
@@ -77,8 +77,10 @@ from dart_drake.tasks import make_task
 
 @functools.lru_cache(maxsize=1)
 def ltl_vocabulary() -> Vocabulary:
-    """One vocabulary for every family (token ids comparable across categories)."""
-    return Vocabulary(all_propositions())
+    """One vocabulary for every family (token ids comparable across categories): the
+    sorted names of the first seven families, then those later families add."""
+    core, appended = vocabulary_propositions()
+    return Vocabulary(core, appended=appended)
 
 
 @functools.lru_cache(maxsize=1)

@@ -16,7 +16,7 @@ from dart_drake.families.spec import FamilySpec
 
 #: The built-in families, in registry order (the one registration line per family).
 FAMILY_MODULES: tuple[str, ...] = (
-    "toilet", "laptop", "faucet", "bucket", "trashcan", "box", "dispenser")
+    "toilet", "laptop", "faucet", "bucket", "trashcan", "box", "dispenser", "drawer")
 
 _REGISTRY: dict[str, FamilySpec] = {}
 _state = "idle"  # -> "loading" -> "done"

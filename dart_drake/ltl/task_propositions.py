@@ -44,6 +44,29 @@ def family_propositions(family: str) -> frozenset[str]:
     return get_family(family).all_propositions
 
 
+#: The families whose propositions form the sorted core of the shared vocabulary: the
+#: first seven. A family registered later appends its new names (in registry order), so
+#: adding a family never changes the token id of an existing name.
+VOCABULARY_CORE_FAMILIES: tuple[str, ...] = (
+    "toilet", "laptop", "faucet", "bucket", "trashcan", "box", "dispenser")
+
+
+def vocabulary_propositions() -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(core, appended): the sorted names of the core families plus the shared ones, and
+    the names that the other registered families add, in registry order (for
+    ``Vocabulary(core, appended=appended)``)."""
+    from dart_drake.families import all_families
+
+    specs = all_families()
+    core = set(SHARED_PROPOSITIONS)
+    for spec in specs:
+        if spec.name in VOCABULARY_CORE_FAMILIES:
+            core |= set(spec.propositions)
+    later = [n for spec in specs if spec.name not in VOCABULARY_CORE_FAMILIES
+             for n in spec.propositions if n not in core]
+    return tuple(sorted(core)), tuple(dict.fromkeys(later))
+
+
 def all_propositions() -> frozenset[str]:
     """Union of the propositions of all registered families (e.g. for a shared
     Vocabulary)."""

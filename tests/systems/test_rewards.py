@@ -40,7 +40,7 @@ def _nonzero(terms: dict) -> dict:
 
 def test_every_family_has_a_reward_and_all_terms_are_reported():
     assert set(family_names()) == {"toilet", "laptop", "faucet", "bucket", "trashcan", "box",
-                                   "dispenser"}
+                                   "dispenser", "drawer"}
     terms = dense_reward_terms(get_family("laptop").reward, _x())
     assert tuple(terms) == TERM_NAMES
 

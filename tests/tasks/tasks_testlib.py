@@ -50,7 +50,7 @@ class Scene:
         return self.obj.grasp_frame.CalcPoseInWorld(self.context).translation()
 
     def set_joint(self, q: float) -> None:
-        self.obj.joint.set_angle(self.context, q)
+        self.obj.set_joint_position(self.context, q)
 
 
 def _sphere_body(plant, name: str, hydro: bool = False):
