@@ -1,0 +1,209 @@
+"""Observation encoder: the env's observation dict (batched) -> ǒ = (o_pn, φ_θ, o_MP, s_prop).
+
+Two stages, so that the expensive part runs once per observation:
+
+* :meth:`ObservationEncoder.compact` (no grad, at collection time) turns the env's numpy
+  dict into the *stored form*: ``pn_feat`` float16 (B, 256) — the frozen PointNet's
+  feature (default) — or ``xyz`` float16 (B, N, C) when the PointNet is fine-tuned; plus
+  ``ltl_tokens`` int16, ``mpo`` float32 (B, 3), ``proprio`` float32 (B, P). The replay
+  buffer keeps this form.
+* :meth:`ObservationEncoder.forward` (with grad) turns a stored-form batch of tensors into
+  ǒ (B, obs_dim): [o_pn | φ_θ | o_MP | s_prop].
+
+The PointNet's input is xyz (+ with ``observed_flag`` a 0/1 column: 1 for the camera's
+first ``num_camera_points`` rows, 0 for imagined finger points). Column 3 of the env's
+``point_cloud`` (the simulator's ground-truth class label) is **never** read: labels are
+for pretraining and evaluation only.
+
+φ_θ is the Transformer LTL encoder on the tokens of the *remaining* formula, trained by
+the actor's and the critic's gradients. It runs once per *distinct* token row of a batch
+(the progression closure of an instruction set is small) and is scattered back.
+``ltl="zero"`` replaces φ_θ by zeros of the same size (the "LTL input zeroed" control).
+
+Departure from DexArt (which fine-tunes its PointNet during RL): the default is the
+frozen pretrained PointNet, because fine-tuning costs ~0.9 s per batch-256 update on this
+CPU (issue 13); ``finetune_pointnet: true`` is a working switch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+from dart_drake.nn.checkpoint import load_pretrained_encoder
+from dart_drake.nn.ltl_seq import TransformerLtlConfig, TransformerLtlEncoder
+
+LTL_MODES = ("transformer", "zero")
+DEFAULT_POINTNET = "results/pretrain/segmentation/best.pt"
+
+
+@dataclass
+class EncoderConfig:
+    """Fields:
+      pointnet: checkpoint path of the pretrained PointNet, ``none`` (random, trainable:
+        the No-Pretrain baseline) or ``off`` (no point cloud: tasks without one).
+      pointnet_size: size of a ``none`` PointNet (a checkpoint brings its own).
+      finetune_pointnet: train the PointNet with the RL losses (stores xyz, not features).
+      observed_flag: add the observed(1)/imagined(0) column to the PointNet input (needs
+        ``pointnet: none``: the segmentation checkpoint takes xyz only).
+      num_camera_points: rows of ``point_cloud`` that come from the camera (the rest are
+        imagined finger points); EnvConfig.num_points.
+      ltl: ``transformer`` or ``zero``.
+      ltl_d_model, ltl_nhead, ltl_layers, ltl_ff, ltl_out: the Transformer's sizes.
+      vocab_size: LTL vocabulary size (``ltl_vocabulary()`` for the env).
+      proprio_dim: length of ``proprioception``.
+      use_mpo: include o_MP (3) in ǒ.
+      seed: initialisation seed of the trainable parts.
+    """
+
+    pointnet: str = DEFAULT_POINTNET
+    pointnet_size: str = "small"
+    finetune_pointnet: bool = False
+    observed_flag: bool = False
+    num_camera_points: int = 512
+    ltl: str = "transformer"
+    ltl_d_model: int = 64
+    ltl_nhead: int = 4
+    ltl_layers: int = 2
+    ltl_ff: int = 128
+    ltl_out: int = 32
+    vocab_size: int = 0
+    proprio_dim: int = 46
+    use_mpo: bool = True
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.ltl not in LTL_MODES:
+            raise ValueError(f"ltl must be one of {list(LTL_MODES)}, got {self.ltl!r}")
+        if not isinstance(self.vocab_size, int) or self.vocab_size < 3:
+            raise ValueError(f"vocab_size must be an int >= 3, got {self.vocab_size!r}")
+        for name in ("num_camera_points", "ltl_d_model", "ltl_nhead", "ltl_layers", "ltl_ff",
+                     "ltl_out", "proprio_dim"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name} must be a positive int, got {v!r}")
+        pn = str(self.pointnet).lower()
+        if self.observed_flag and pn != "none":
+            raise ValueError("observed_flag needs pointnet: none (the pretrained checkpoint "
+                             f"takes xyz only), got pointnet={self.pointnet!r}")
+        if self.finetune_pointnet and pn == "off":
+            raise ValueError("finetune_pointnet needs a PointNet, got pointnet: off")
+
+    @property
+    def has_pointnet(self) -> bool:
+        return str(self.pointnet).lower() != "off"
+
+    @property
+    def trains_pointnet(self) -> bool:
+        """True when the PointNet gets RL gradients (fine-tuned, or random init)."""
+        return self.has_pointnet and (self.finetune_pointnet
+                                      or str(self.pointnet).lower() == "none")
+
+
+class ObservationEncoder(nn.Module):
+    """See the module docstring. ``obs_dim`` is the length of ǒ."""
+
+    def __init__(self, config: EncoderConfig) -> None:
+        super().__init__()
+        self.config = c = config
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(c.seed)
+            self.pointnet = None
+            if c.has_pointnet:
+                freeze = not c.trains_pointnet
+                self.pointnet = load_pretrained_encoder(
+                    c.pointnet, size=c.pointnet_size, in_channels=4 if c.observed_flag else 3,
+                    seed=c.seed, freeze=freeze)
+            self.ltl = TransformerLtlEncoder(TransformerLtlConfig(
+                vocab_size=c.vocab_size, d_model=c.ltl_d_model, nhead=c.ltl_nhead,
+                num_layers=c.ltl_layers, dim_feedforward=c.ltl_ff, out_dim=c.ltl_out))
+        if c.ltl == "zero":
+            self.ltl.requires_grad_(False)
+        self.pn_dim = 256 if self.pointnet is not None else 0
+        self.obs_dim = self.pn_dim + c.ltl_out + (3 if c.use_mpo else 0) + c.proprio_dim
+
+    # ---- collection side (numpy in, stored form out) --------------------------------
+    def pointnet_input(self, point_cloud: np.ndarray) -> np.ndarray:
+        """(B, N, 4) env cloud -> (B, N, 3|4) float32: xyz (+ observed flag); no labels."""
+        pc = np.asarray(point_cloud, np.float32)
+        if pc.ndim != 3 or pc.shape[-1] < 3:
+            raise ValueError(f"point_cloud must be (B, N, >=3), got shape {pc.shape}")
+        xyz = pc[..., :3]
+        if not self.config.observed_flag:
+            return np.ascontiguousarray(xyz)
+        flag = np.zeros(pc.shape[:2] + (1,), np.float32)
+        flag[:, : self.config.num_camera_points] = 1.0
+        return np.concatenate([xyz, flag], axis=-1)
+
+    @torch.no_grad()
+    def compact(self, obs: dict) -> dict[str, np.ndarray]:
+        """Batched env observation dict -> the stored form (module docstring)."""
+        c = self.config
+        prop = np.asarray(obs["proprioception"], np.float32)
+        if prop.ndim != 2 or prop.shape[1] != c.proprio_dim:
+            raise ValueError(f"proprioception must be (B, {c.proprio_dim}), got {prop.shape}")
+        out = {"ltl_tokens": np.asarray(obs["ltl_tokens"]).astype(np.int16),
+               "proprio": prop}
+        if c.use_mpo:
+            out["mpo"] = np.asarray(obs["mpo"], np.float32).reshape(len(prop), 3)
+        if self.pointnet is not None:
+            pts = self.pointnet_input(obs["point_cloud"])
+            if c.trains_pointnet:
+                out["xyz"] = pts.astype(np.float16)
+            else:
+                dev = self._device()
+                feat = self.pointnet(torch.from_numpy(pts).to(dev))
+                out["pn_feat"] = feat.cpu().numpy().astype(np.float16)
+        return out
+
+    def stored_specs(self, ltl_len: int, num_points: int) -> dict[str, tuple[tuple, np.dtype]]:
+        """name -> (per-item shape, dtype) of the stored form (for the replay buffer)."""
+        c = self.config
+        specs = {"ltl_tokens": ((ltl_len,), np.dtype(np.int16)),
+                 "proprio": ((c.proprio_dim,), np.dtype(np.float32))}
+        if c.use_mpo:
+            specs["mpo"] = ((3,), np.dtype(np.float32))
+        if self.pointnet is not None:
+            if c.trains_pointnet:
+                specs["xyz"] = ((num_points, 4 if c.observed_flag else 3),
+                                np.dtype(np.float16))
+            else:
+                specs["pn_feat"] = ((256,), np.dtype(np.float16))
+        return specs
+
+    # ---- learner side (tensors of the stored form -> ǒ) -----------------------------
+    def encode_ltl(self, tokens: torch.Tensor) -> torch.Tensor:
+        """φ_θ (B, ltl_out), the Transformer run once per distinct token row."""
+        tokens = tokens.long()
+        if self.config.ltl == "zero":
+            return torch.zeros(tokens.shape[0], self.config.ltl_out, device=tokens.device)
+        uniq, inverse = torch.unique(tokens, dim=0, return_inverse=True)
+        return self.ltl(uniq)[inverse]
+
+    def forward(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        parts = []
+        if self.pointnet is not None:
+            if "xyz" in batch:
+                parts.append(self.pointnet(batch["xyz"].float()))
+            else:
+                parts.append(batch["pn_feat"].float())
+        parts.append(self.encode_ltl(batch["ltl_tokens"]))
+        if self.config.use_mpo:
+            parts.append(batch["mpo"].float())
+        parts.append(batch["proprio"].float())
+        return torch.cat(parts, dim=-1)
+
+    def trainable_parameters(self) -> list[nn.Parameter]:
+        return [p for p in self.parameters() if p.requires_grad]
+
+    def _device(self) -> torch.device:
+        return next(self.parameters()).device
+
+
+def to_tensors(stored: dict[str, np.ndarray], device: str | torch.device = "cpu"
+               ) -> dict[str, torch.Tensor]:
+    """Stored-form numpy dict -> tensors (float16 stays float16; forward upcasts)."""
+    return {k: torch.from_numpy(np.ascontiguousarray(v)).to(device) for k, v in stored.items()}
