@@ -58,14 +58,29 @@ class Collector:
 
     def step(self, random_actions: np.random.Generator | None = None) -> dict:
         """One vector step; ``random_actions`` = uniform actions (warm-up)."""
+        return self.finish(self.begin(random_actions))
+
+    def begin(self, random_actions: np.random.Generator | None = None) -> np.ndarray:
+        """Choose the actions and, when the env can (AsyncVectorEnv), start stepping:
+        the caller may update the learner before :meth:`finish`."""
         if random_actions is not None:
             actions = random_actions.uniform(-1.0, 1.0, (self.env.num_envs,
                                                          self.buffer.act_dim))
         else:
             actions = self.agent.act_stored(self.stored)
-        t0 = time.perf_counter()
-        obs, rewards, term, trunc, infos = self.env.step(actions.astype(np.float32))
-        self.env_time += time.perf_counter() - t0
+        actions = actions.astype(np.float32)
+        self._t0 = time.perf_counter()
+        if hasattr(self.env, "step_async"):
+            self.env.step_async(actions)
+        return actions
+
+    def finish(self, actions: np.ndarray) -> dict:
+        """Wait for the step started by :meth:`begin` and store its transitions."""
+        if hasattr(self.env, "step_wait"):
+            obs, rewards, term, trunc, infos = self.env.step_wait()
+        else:
+            obs, rewards, term, trunc, infos = self.env.step(actions)
+        self.env_time += time.perf_counter() - self._t0
         done = np.asarray(term, bool) | np.asarray(trunc, bool)
         enc = self.agent.encoder
         stored_next = enc.compact(obs)

@@ -1,9 +1,81 @@
 """Learner configuration dataclasses (YAML via ``pydrake.common.yaml.yaml_load_typed``;
 no postponed annotations here: ``yaml_load_typed`` needs real types)."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from dart_drake.envs.config import EnvConfig
 
 PLANNERS = ("none", "affordance")
+DEFAULT_TRAIN_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "dart" / "laptop.yaml"
+LTL_MODES = ("transformer", "zero")
+DEFAULT_POINTNET = "results/pretrain/segmentation/best.pt"
+
+
+@dataclass
+class EncoderConfig:
+    """Fields:
+      pointnet: checkpoint path of the pretrained PointNet, ``none`` (random, trainable:
+        the No-Pretrain baseline) or ``off`` (no point cloud: tasks without one).
+      pointnet_size: size of a ``none`` PointNet (a checkpoint brings its own).
+      finetune_pointnet: train the PointNet with the RL losses (stores xyz, not features).
+      observed_flag: add the observed(1)/imagined(0) column to the PointNet input (needs
+        ``pointnet: none``: the segmentation checkpoint takes xyz only).
+      num_camera_points: rows of ``point_cloud`` that come from the camera (the rest are
+        imagined finger points); EnvConfig.num_points.
+      ltl: ``transformer`` or ``zero``.
+      ltl_d_model, ltl_nhead, ltl_layers, ltl_ff, ltl_out: the Transformer's sizes.
+      vocab_size: LTL vocabulary size; 0 = ``len(ltl_vocabulary())`` of the env, filled
+        in by the training loop before the encoder is built.
+      proprio_dim: length of ``proprioception``.
+      use_mpo: include o_MP (3) in ǒ.
+      seed: initialisation seed of the trainable parts.
+    """
+
+    pointnet: str = DEFAULT_POINTNET
+    pointnet_size: str = "small"
+    finetune_pointnet: bool = False
+    observed_flag: bool = False
+    num_camera_points: int = 512
+    ltl: str = "transformer"
+    ltl_d_model: int = 64
+    ltl_nhead: int = 4
+    ltl_layers: int = 2
+    ltl_ff: int = 128
+    ltl_out: int = 32
+    vocab_size: int = 0
+    proprio_dim: int = 46
+    use_mpo: bool = True
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.ltl not in LTL_MODES:
+            raise ValueError(f"ltl must be one of {list(LTL_MODES)}, got {self.ltl!r}")
+        if isinstance(self.vocab_size, bool) or not isinstance(self.vocab_size, int) or (
+                self.vocab_size != 0 and self.vocab_size < 3):
+            raise ValueError(f"vocab_size must be 0 (filled in from the env) or an int >= 3, "
+                             f"got {self.vocab_size!r}")
+        for name in ("num_camera_points", "ltl_d_model", "ltl_nhead", "ltl_layers", "ltl_ff",
+                     "ltl_out", "proprio_dim"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name} must be a positive int, got {v!r}")
+        pn = str(self.pointnet).lower()
+        if self.observed_flag and pn != "none":
+            raise ValueError("observed_flag needs pointnet: none (the pretrained checkpoint "
+                             f"takes xyz only), got pointnet={self.pointnet!r}")
+        if self.finetune_pointnet and pn == "off":
+            raise ValueError("finetune_pointnet needs a PointNet, got pointnet: off")
+
+    @property
+    def has_pointnet(self) -> bool:
+        return str(self.pointnet).lower() != "off"
+
+    @property
+    def trains_pointnet(self) -> bool:
+        """True when the PointNet gets RL gradients (fine-tuned, or random init)."""
+        return self.has_pointnet and (self.finetune_pointnet
+                                      or str(self.pointnet).lower() == "none")
 
 
 @dataclass
@@ -65,3 +137,100 @@ class DartConfig:
         for name in ("explore_sigma", "deploy_sigma"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+
+
+
+@dataclass
+class TrainConfig:
+    """One training run (Algorithm 1). YAML: ``load_train_config``.
+
+    Fields:
+      env: the environment of every worker (training split; evaluation swaps the split).
+      encoder, dart: the learner (``encoder.vocab_size`` 0 = the env's vocabulary).
+      planner: ``none`` (no MPO: the env's o_MP is zeros and r_MPR off) or ``affordance``
+        (the contact planner of ``dart_drake.rl.planner``, when present).
+      env_steps: total environment steps over all workers.
+      workers, backend: rollout workers (``make_rollout_workers``).
+      warmup_steps: uniform random actions before the policy acts; updates start then.
+      utd: updates per environment step (update-to-data ratio).
+      batch_size: replay batch per update.
+      buffer_capacity, buffer_max_gib: replay size and its memory cap (checked at start).
+      eval_every: env steps between evaluations (0 = only at the end).
+      eval_episodes_per_instance, eval_max_instances: evaluation size per split (seen and
+        unseen, σ = 0, seeds from ``eval_seed``, disjoint from training's).
+      eval_seed: first evaluation episode seed.
+      checkpoint_every: env steps between checkpoints (also on SIGINT/SIGTERM and at end).
+      save_buffer: put the replay buffer in the checkpoints (large).
+      log_every: env steps between metric rows.
+      seed: training seed (workers get seed + i, the learner's generator dart.seed).
+      device: ``cpu`` or ``cuda``.
+      reason: free text: why these utd / batch / action_steps (from benchmarks/learner.py).
+    """
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    encoder: EncoderConfig = field(default_factory=EncoderConfig)
+    dart: DartConfig = field(default_factory=DartConfig)
+    planner: str = "none"
+    env_steps: int = 1_000_000
+    workers: int = 2
+    backend: str = "local"
+    warmup_steps: int = 10_000
+    utd: float = 0.25
+    batch_size: int = 256
+    buffer_capacity: int = 1_000_000
+    buffer_max_gib: float = 8.0
+    eval_every: int = 100_000
+    eval_episodes_per_instance: int = 2
+    eval_max_instances: int = 0
+    eval_seed: int = 1_000_000_000
+    checkpoint_every: int = 50_000
+    save_buffer: bool = False
+    log_every: int = 2_000
+    seed: int = 0
+    device: str = "cpu"
+    reason: str = ""
+
+    def __post_init__(self) -> None:
+        for name, cls in (("env", EnvConfig), ("encoder", EncoderConfig),
+                          ("dart", DartConfig)):
+            if isinstance(getattr(self, name), dict):
+                setattr(self, name, cls(**getattr(self, name)))
+        if self.planner not in PLANNERS:
+            raise ValueError(f"planner must be one of {list(PLANNERS)}, got {self.planner!r}")
+        if self.backend not in ("local", "ray"):
+            raise ValueError(f"backend must be 'local' or 'ray', got {self.backend!r}")
+        if self.device not in ("cpu", "cuda"):
+            raise ValueError(f"device must be 'cpu' or 'cuda', got {self.device!r}")
+        for name in ("env_steps", "workers", "batch_size", "buffer_capacity",
+                     "eval_episodes_per_instance", "checkpoint_every", "log_every"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name} must be a positive int, got {v!r}")
+        for name in ("warmup_steps", "eval_every", "eval_max_instances", "eval_seed"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"{name} must be an int >= 0, got {v!r}")
+        if not self.utd > 0:
+            raise ValueError(f"utd must be > 0, got {self.utd!r}")
+        if not self.buffer_max_gib > 0:
+            raise ValueError(f"buffer_max_gib must be > 0, got {self.buffer_max_gib!r}")
+
+
+def load_train_config(filename: str | None = None, data: str | None = None) -> TrainConfig:
+    """A TrainConfig from YAML (``yaml_load_typed``: unknown keys are errors)."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    config = yaml_load_typed(schema=TrainConfig, filename=filename, data=data,
+                             defaults=TrainConfig())
+    config.__post_init__()
+    return config
+
+
+def smoke_overrides(config: TrainConfig) -> None:
+    """``--test``: every stage of the loop on a budget of seconds (1 worker, 24 steps)."""
+    config.env_steps, config.workers, config.warmup_steps = 24, 1, 8
+    config.batch_size, config.buffer_capacity, config.utd = 8, 1000, 0.5
+    config.eval_every, config.eval_episodes_per_instance, config.eval_max_instances = 16, 1, 1
+    config.checkpoint_every, config.log_every = 8, 8
+    config.env.horizon = 6
+    config.dart.action_steps = 2

@@ -27,7 +27,7 @@ CPU (issue 13); ``finetune_pointnet: true`` is a working switch.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -35,72 +35,9 @@ from torch import nn
 
 from dart_drake.nn.checkpoint import load_pretrained_encoder
 from dart_drake.nn.ltl_seq import TransformerLtlConfig, TransformerLtlEncoder
+from dart_drake.rl.config import DEFAULT_POINTNET, LTL_MODES, EncoderConfig
 
-LTL_MODES = ("transformer", "zero")
-DEFAULT_POINTNET = "results/pretrain/segmentation/best.pt"
-
-
-@dataclass
-class EncoderConfig:
-    """Fields:
-      pointnet: checkpoint path of the pretrained PointNet, ``none`` (random, trainable:
-        the No-Pretrain baseline) or ``off`` (no point cloud: tasks without one).
-      pointnet_size: size of a ``none`` PointNet (a checkpoint brings its own).
-      finetune_pointnet: train the PointNet with the RL losses (stores xyz, not features).
-      observed_flag: add the observed(1)/imagined(0) column to the PointNet input (needs
-        ``pointnet: none``: the segmentation checkpoint takes xyz only).
-      num_camera_points: rows of ``point_cloud`` that come from the camera (the rest are
-        imagined finger points); EnvConfig.num_points.
-      ltl: ``transformer`` or ``zero``.
-      ltl_d_model, ltl_nhead, ltl_layers, ltl_ff, ltl_out: the Transformer's sizes.
-      vocab_size: LTL vocabulary size (``ltl_vocabulary()`` for the env).
-      proprio_dim: length of ``proprioception``.
-      use_mpo: include o_MP (3) in ǒ.
-      seed: initialisation seed of the trainable parts.
-    """
-
-    pointnet: str = DEFAULT_POINTNET
-    pointnet_size: str = "small"
-    finetune_pointnet: bool = False
-    observed_flag: bool = False
-    num_camera_points: int = 512
-    ltl: str = "transformer"
-    ltl_d_model: int = 64
-    ltl_nhead: int = 4
-    ltl_layers: int = 2
-    ltl_ff: int = 128
-    ltl_out: int = 32
-    vocab_size: int = 0
-    proprio_dim: int = 46
-    use_mpo: bool = True
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        if self.ltl not in LTL_MODES:
-            raise ValueError(f"ltl must be one of {list(LTL_MODES)}, got {self.ltl!r}")
-        if not isinstance(self.vocab_size, int) or self.vocab_size < 3:
-            raise ValueError(f"vocab_size must be an int >= 3, got {self.vocab_size!r}")
-        for name in ("num_camera_points", "ltl_d_model", "ltl_nhead", "ltl_layers", "ltl_ff",
-                     "ltl_out", "proprio_dim"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{name} must be a positive int, got {v!r}")
-        pn = str(self.pointnet).lower()
-        if self.observed_flag and pn != "none":
-            raise ValueError("observed_flag needs pointnet: none (the pretrained checkpoint "
-                             f"takes xyz only), got pointnet={self.pointnet!r}")
-        if self.finetune_pointnet and pn == "off":
-            raise ValueError("finetune_pointnet needs a PointNet, got pointnet: off")
-
-    @property
-    def has_pointnet(self) -> bool:
-        return str(self.pointnet).lower() != "off"
-
-    @property
-    def trains_pointnet(self) -> bool:
-        """True when the PointNet gets RL gradients (fine-tuned, or random init)."""
-        return self.has_pointnet and (self.finetune_pointnet
-                                      or str(self.pointnet).lower() == "none")
+__all__ = ["DEFAULT_POINTNET", "LTL_MODES", "EncoderConfig", "ObservationEncoder", "to_tensors"]
 
 
 class ObservationEncoder(nn.Module):
@@ -109,14 +46,17 @@ class ObservationEncoder(nn.Module):
     def __init__(self, config: EncoderConfig) -> None:
         super().__init__()
         self.config = c = config
+        if c.vocab_size == 0:
+            raise ValueError("EncoderConfig.vocab_size is 0: fill it in (len(ltl_vocabulary()))"
+                             " before building the encoder")
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(c.seed)
             self.pointnet = None
             if c.has_pointnet:
                 freeze = not c.trains_pointnet
                 self.pointnet = load_pretrained_encoder(
-                    c.pointnet, size=c.pointnet_size, in_channels=4 if c.observed_flag else 3,
-                    seed=c.seed, freeze=freeze)
+                    resolve_checkpoint(c.pointnet), size=c.pointnet_size,
+                    in_channels=4 if c.observed_flag else 3, seed=c.seed, freeze=freeze)
             self.ltl = TransformerLtlEncoder(TransformerLtlConfig(
                 vocab_size=c.vocab_size, d_model=c.ltl_d_model, nhead=c.ltl_nhead,
                 num_layers=c.ltl_layers, dim_feedforward=c.ltl_ff, out_dim=c.ltl_out))
@@ -201,6 +141,17 @@ class ObservationEncoder(nn.Module):
 
     def _device(self) -> torch.device:
         return next(self.parameters()).device
+
+
+def resolve_checkpoint(path: str) -> str:
+    """``none`` as is; a relative path that does not exist from the working directory is
+    taken from the repository root (where ``results/`` lives)."""
+    if str(path).lower() == "none" or Path(path).is_absolute() or Path(path).exists():
+        return path
+    candidate = Path(__file__).resolve().parents[2] / path
+    if not candidate.exists():
+        raise FileNotFoundError(f"PointNet checkpoint {path!r} not found (nor {candidate})")
+    return str(candidate)
 
 
 def to_tensors(stored: dict[str, np.ndarray], device: str | torch.device = "cpu"

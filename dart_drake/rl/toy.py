@@ -15,10 +15,10 @@ whose proposition would progress the remaining formula (read off progression, so
 says nothing an LTL-blind policy could know).
 
 Success: the formula progresses to True within the instruction's step budget,
-4 steps per goal it names (4, 4, 8). Going to the wrong region first cannot be repaired
+5 steps per goal it names (5, 5, 10). Going to the wrong region first cannot be repaired
 within a single-goal budget (2 steps to a region, 5 between them), so a policy that does
 not read the instruction succeeds on at most about half of the single-goal episodes,
-whereas ``F (a & X F b)`` needs its 8 steps.
+whereas ``F (a & X F b)`` needs 7 of its 10 steps.
 
 Vectorised (numpy), with gymnasium's same-step autoreset protocol (``final_obs``,
 ``final_info``), so the learner's collection code runs on it unchanged.
@@ -33,7 +33,7 @@ from dart_drake.ltl.progression import max_token_length
 
 INSTRUCTIONS = ("F a", "F b", "F (a & X F b)")
 CENTRES = {"a": np.array([-0.45, 0.0]), "b": np.array([0.45, 0.0])}
-RADIUS, SPEED, STEPS_PER_GOAL, SHAPING = 0.15, 0.15, 4, 0.3
+RADIUS, SPEED, STEPS_PER_GOAL, SHAPING = 0.15, 0.15, 5, 0.3
 
 
 class PointMassLtl:
@@ -118,3 +118,56 @@ class PointMassLtl:
                                     "_instruction_index": done},
                      "_final_info": done}
         return self._obs(), rewards, term, trunc, infos
+
+
+def evaluate(agent, episodes: int = 50, seed: int = 10_000) -> list[float]:
+    """σ = 0 success rate per instruction, ``episodes`` each, seeds ``seed + k``."""
+    import torch
+
+    rates = []
+    for k in range(len(INSTRUCTIONS)):
+        env = PointMassLtl(episodes)
+        obs, _ = env.reset(seed=seed + k, instruction_index=k)
+        done = np.zeros(episodes, bool)
+        success = np.zeros(episodes, bool)
+        gen = torch.Generator().manual_seed(seed + k)
+        while not done.all():
+            a = agent.act_stored(agent.encoder.compact(obs), deterministic=True,
+                                 generator=gen)
+            obs, _, term, trunc, infos = env.step(a)
+            ended = (term | trunc) & ~done
+            if ended.any():
+                success |= ended & infos["final_info"]["is_success"]
+                done |= ended
+        rates.append(float(success.mean()))
+    return rates
+
+
+def train(ltl: str = "transformer", env_steps: int = 12_000, seed: int = 0,
+          num_envs: int = 16, utd: float = 0.1, batch_size: int = 256,
+          warmup: int = 2000):
+    """DART on the toy task with a small fixed configuration; returns the agent."""
+    from dart_drake.rl.buffer import ReplayBuffer
+    from dart_drake.rl.collect import Collector
+    from dart_drake.rl.config import DartConfig
+    from dart_drake.rl.dart import Dart
+    from dart_drake.rl.encoder import EncoderConfig
+
+    env = PointMassLtl(num_envs)
+    enc = EncoderConfig(pointnet="off", ltl=ltl, vocab_size=len(env.vocab), proprio_dim=2,
+                        use_mpo=False, ltl_d_model=32, ltl_nhead=2, ltl_layers=1, ltl_ff=64,
+                        ltl_out=16, seed=seed)
+    cfg = DartConfig(hidden=64, layers=2, gamma=0.9, tau=0.02, actor_lr=1e-3,
+                     critic_lr=1e-3, encoder_lr=1e-3, action_steps=5, seed=seed)
+    agent = Dart(cfg, enc, PointMassLtl.act_dim)
+    buf = ReplayBuffer(50_000, agent.encoder.stored_specs(env.max_len, 0), env.act_dim)
+    collector = Collector(env, agent, buf, seed)
+    rng = np.random.default_rng(seed)
+    debt = 0.0
+    while collector.env_steps < env_steps:
+        collector.step(rng if collector.env_steps < warmup else None)
+        debt += utd * num_envs
+        while debt >= 1.0 and len(buf) >= warmup // 2:
+            agent.train_step(buf, batch_size, rng)
+            debt -= 1.0
+    return agent

@@ -1,0 +1,78 @@
+"""Policy evaluation on DartEnv: σ = 0, fixed episode seeds, per instance and per split.
+
+Episode k of instance i (in the split's order) uses env seed ``seed + 1000·i + k``; the
+action of control step t is sampled with the seed :func:`action_seed` (episode seed, t),
+so the gym path and the in-diagram ``PolicySystem`` draw the same initial noise.
+Training seeds come from ``TrainConfig.seed`` (small integers); evaluation seeds start
+at ``TrainConfig.eval_seed`` (10⁹ by default): the two sets are disjoint.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+
+from dart_drake.envs.config import EnvConfig
+from dart_drake.envs.dart_env import DartEnv
+
+SEED_STRIDE = 1000
+
+
+def action_seed(episode_seed: int, step: int) -> int:
+    """Seed of the actor's sampling noise at control step ``step`` of an episode."""
+    return int((int(episode_seed) * 1_000_003 + int(step)) % (2**63 - 1))
+
+
+def episode_seed(seed: int, instance_index: int, episode: int) -> int:
+    return int(seed) + SEED_STRIDE * int(instance_index) + int(episode)
+
+
+def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray], instance_id: str,
+                seed: int) -> dict:
+    """One episode; ``act(obs, step)`` gives the action. Returns the episode record."""
+    obs, info = env.reset(seed=seed, options={"instance_id": instance_id})
+    total, step, success, failure = 0.0, 0, False, None
+    while True:
+        obs, reward, term, trunc, info = env.step(act(obs, step))
+        total += reward
+        step += 1
+        success = success or bool(info.get("is_success", False))
+        if term or trunc:
+            failure = info.get("failure")
+            break
+    return {"instance": instance_id, "seed": int(seed), "success": bool(success),
+            "steps": step, "return": float(total), "instruction": info.get("instruction"),
+            "failure": failure}
+
+
+def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_instance: int,
+                    seed: int, instances: list[str] | None = None,
+                    max_instances: int = 0, progress=None) -> dict:
+    """Success of ``agent`` (σ = 0) on ``split``; returns {"split", "success_rate",
+    "per_instance": {id: rate}, "episodes": [...]}."""
+    cfg = replace(env_config, split=split, instances=list(instances or []))
+    env = DartEnv(config=cfg)
+    ids = cfg.instance_ids()
+    if max_instances:
+        ids = ids[:max_instances]
+    episodes = []
+    try:
+        for i, iid in enumerate(ids):
+            for k in range(episodes_per_instance):
+                s = episode_seed(seed, i, k)
+
+                def act(obs, step, s=s):
+                    return agent.select_action(obs, deterministic=True,
+                                               seed=action_seed(s, step))
+
+                episodes.append({"split": split, **run_episode(env, act, iid, s)})
+                if progress is not None:
+                    progress(episodes[-1])
+    finally:
+        env.close()
+    per = {iid: float(np.mean([e["success"] for e in episodes if e["instance"] == iid]))
+           for iid in ids}
+    return {"split": split, "success_rate": float(np.mean([e["success"] for e in episodes]))
+            if episodes else 0.0, "per_instance": per, "episodes": episodes}

@@ -1,0 +1,51 @@
+"""Train DART (Algorithm 1) from a YAML config.
+
+Examples:
+  python scripts/train.py --config configs/dart/laptop.yaml --out runs/laptop
+  python scripts/train.py --config configs/dart/laptop.yaml --out runs/laptop --resume
+  python scripts/train.py --config configs/dart/laptop.yaml --steps 20000 --workers 2
+  python scripts/train.py --test          # smoke run: a few steps, 1 worker, tiny eval
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config, smoke_overrides
+from dart_drake.rl.loop import train
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--config", default=str(DEFAULT_TRAIN_CONFIG))
+    p.add_argument("--out", default=None, help="run directory (default runs/<config name>)")
+    p.add_argument("--steps", type=int, default=None, help="override env_steps")
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--backend", choices=("local", "ray"), default=None)
+    p.add_argument("--device", choices=("cpu", "cuda"), default=None)
+    p.add_argument("--resume", action="store_true", help="continue OUT/checkpoints/last.pt")
+    p.add_argument("--test", action="store_true", help="smoke run (seconds)")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    config = load_train_config(filename=args.config)
+    if args.test:
+        smoke_overrides(config)
+    for name in ("workers", "backend", "device"):
+        if getattr(args, name) is not None:
+            setattr(config, name, getattr(args, name))
+    if args.steps is not None:
+        config.env_steps = args.steps
+    config.__post_init__()
+    out = args.out or (tempfile.mkdtemp(prefix="dart_test_") if args.test
+                       else f"runs/{Path(args.config).stem}")
+    summary = train(config, out, resume=args.resume, progress=not args.no_progress)
+    print(json.dumps({"out": str(out), **summary}, indent=1, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

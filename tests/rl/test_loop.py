@@ -1,0 +1,37 @@
+"""The training loop on the real env (scripts/train.py --test budget): run directory,
+namespaced metrics, atomic checkpoint, evaluation JSONs, --resume continues."""
+
+import csv
+import json
+
+import torch
+
+from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config, smoke_overrides
+from dart_drake.rl.loop import CKPT_FORMAT, train
+
+
+def test_train_then_resume(tmp_path):
+    config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))
+    smoke_overrides(config)
+    config.env_steps, config.save_buffer = 16, True
+    summary = train(config, tmp_path, progress=False)
+    assert summary["env_steps"] == 16 and summary["updates"] > 0
+    ckpt = torch.load(tmp_path / "checkpoints" / "last.pt", weights_only=False)
+    assert ckpt["buffer"]["size"] == 16
+    assert ckpt["format"] == CKPT_FORMAT and ckpt["env_steps"] == 16
+    assert not (tmp_path / "checkpoints" / "last.pt.tmp").exists()
+    assert load_train_config(str(tmp_path / "config.yaml")).env.horizon == 6
+    names = {r["name"] for r in csv.DictReader(open(tmp_path / "metrics.csv"))}
+    for key in ("rollout/success_rate", "rollout/ep_return", "train/critic_loss",
+                "train/diffusion_loss", "train/q_mean", "train/action_improvement_gain",
+                "time/env_sps", "time/update_ms", "eval/seen_success_rate",
+                "eval/unseen_success_rate"):
+        assert key in names, key
+    seen = json.loads((tmp_path / "eval" / "seen_16.json").read_text())
+    ep = seen["episodes"][0]
+    assert {"instance", "seed", "success", "steps"} <= set(ep) and ep["seed"] >= 10**9
+    config.env_steps = 24
+    resumed = train(config, tmp_path, resume=True, progress=False)
+    assert resumed["env_steps"] == 24 and resumed["updates"] > summary["updates"]
+    steps = [int(r["env_steps"]) for r in csv.DictReader(open(tmp_path / "metrics.csv"))]
+    assert max(steps) == 24 and min(steps) == 8  # appended, not overwritten
