@@ -119,8 +119,9 @@ class MetricsLog:
 
 
 def train(config: TrainConfig, out: str | Path, resume: bool = False,
-          progress: bool = True) -> dict:
-    """Run Algorithm 1 to ``config.env_steps``; returns a summary dict."""
+          progress: bool = True, final_eval: bool = True) -> dict:
+    """Run Algorithm 1 to ``config.env_steps``; returns a summary dict (with
+    ``train_env_sps``: env steps/s after the warm-up, updates included)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     ckpt_path = out / "checkpoints" / "last.pt"
@@ -189,9 +190,12 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
     next_ckpt = env_steps + config.checkpoint_every
     update_time, n_upd_window, t_window, steps_window = 0.0, 0, time.perf_counter(), 0
     metrics: dict[str, float] = {}
+    t_learn, steps_learn = None, 0
     try:
         while env_steps < config.env_steps and stop["signal"] is None:
             warm = env_steps < config.warmup_steps
+            if not warm and t_learn is None:
+                t_learn = time.perf_counter()
             pending = collector.begin(rng if warm else None)
             if not warm:
                 debt += config.utd * env.num_envs
@@ -205,6 +209,7 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
             collector.finish(pending)
             env_steps += env.num_envs
             steps_window += env.num_envs
+            steps_learn += 0 if warm else env.num_envs
             if bar is not None:
                 bar.update(env.num_envs)
             if env_steps >= next_log:
@@ -226,7 +231,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                 checkpoint()
                 next_ckpt += config.checkpoint_every
         checkpoint()
-        final = {} if stop["signal"] is not None else evaluate()
+        learn_s = 0.0 if t_learn is None else time.perf_counter() - t_learn
+        final = {} if stop["signal"] is not None or not final_eval else evaluate()
         if final:
             log.write(env_steps, time.perf_counter() - t_start, final)
     finally:
@@ -238,4 +244,5 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
         env.close()
     return {"env_steps": env_steps, "updates": updates, "stopped_by_signal": stop["signal"],
             "wall_s": time.perf_counter() - t_start, **final,
+            "train_env_sps": steps_learn / learn_s if learn_s > 0 else 0.0,
             **collector.stats.metrics()}

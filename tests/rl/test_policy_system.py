@@ -1,0 +1,48 @@
+"""PolicySystem: in-diagram actions equal the gym path's for the same seeds."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from dart_drake.envs.diagram import ltl_vocabulary
+from dart_drake.ltl import instruction_set, parse
+from dart_drake.rl.config import DartConfig, EncoderConfig
+from dart_drake.rl.dart import Dart
+from dart_drake.rl.evaluation import action_seed
+from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD
+from dart_drake.systems.policy_system import PolicySystem
+
+
+def observation(rng):
+    cloud = rng.normal(scale=0.3, size=(632, 4)).astype(np.float32)
+    tokens = ltl_vocabulary().encode_formula(parse(instruction_set("laptop", "full")[0]), 32)
+    return {"point_cloud": cloud, "proprioception": rng.normal(size=46).astype(np.float32),
+            "ltl_tokens": tokens, "mpo": np.zeros(3, np.float32)}
+
+
+@pytest.fixture(scope="module")
+def agent():
+    enc = EncoderConfig(vocab_size=len(ltl_vocabulary()))
+    return Dart(DartConfig(hidden=64, layers=2), enc, ACTION_SIZE)
+
+
+def test_policy_system_matches_select_action_with_the_same_seeds(agent):
+    rng = np.random.default_rng(0)
+    obs = observation(rng)
+    system = PolicySystem(agent)
+    sim = Simulator(system)
+    ctx = sim.get_mutable_context()
+    system.GetInputPort("observations").FixValue(ctx, obs)
+    system.set_episode_seed(ctx, 1_000_000_123)
+    sim.AdvanceTo(0.5 * CONTROL_PERIOD)  # the t = 0 update has run
+    got0 = system.GetOutputPort("actions").Eval(ctx)
+    want0 = agent.select_action(obs, deterministic=True, seed=action_seed(1_000_000_123, 0))
+    assert np.allclose(got0, want0, atol=1e-6)
+    obs2 = observation(rng)
+    system.GetInputPort("observations").FixValue(ctx, obs2)
+    sim.AdvanceTo(2.5 * CONTROL_PERIOD)  # updates at steps 1 and 2, the last one counts
+    want2 = agent.select_action(obs2, deterministic=True, seed=action_seed(1_000_000_123, 2))
+    assert np.allclose(system.GetOutputPort("actions").Eval(ctx), want2, atol=1e-6)
+    assert not np.allclose(want0, want2)
+    with pytest.raises(ValueError, match="episode seed"):
+        system.set_episode_seed(ctx, -1)
