@@ -246,3 +246,24 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
             "wall_s": time.perf_counter() - t_start, **final,
             "train_env_sps": steps_learn / learn_s if learn_s > 0 else 0.0,
             **collector.stats.metrics()}
+
+
+def load_agent(path: str | Path, device: str = "cpu") -> tuple[Dart, TrainConfig]:
+    """The agent and config of a run checkpoint (``checkpoints/last.pt``) or of a
+    networks-only export (:func:`export_policy`)."""
+    ckpt = load_run_checkpoint(path, device)
+    config = TrainConfig(**ckpt["config"])
+    config.device = device
+    agent = build_agent(config)
+    agent.load_state_dict(ckpt["agent"])
+    return agent, config
+
+
+def export_policy(checkpoint: str | Path, out: str | Path) -> Path:
+    """A small checkpoint: networks, config and commit (no optimizers, no buffer)."""
+    ckpt = load_run_checkpoint(checkpoint)
+    small = {k: ckpt[k] for k in ("format", "config", "commit", "env_steps", "updates")}
+    small["agent"] = {"modules": ckpt["agent"]["modules"]}
+    out = Path(out)
+    save_atomic(small, out)
+    return out

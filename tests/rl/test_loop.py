@@ -35,3 +35,23 @@ def test_train_then_resume(tmp_path):
     assert resumed["env_steps"] == 24 and resumed["updates"] > summary["updates"]
     steps = [int(r["env_steps"]) for r in csv.DictReader(open(tmp_path / "metrics.csv"))]
     assert max(steps) == 24 and min(steps) == 8  # appended, not overwritten
+
+
+def test_exported_policy_and_evaluation_are_repeatable(tmp_path):
+    from dart_drake.rl.evaluation import evaluate_policy
+    from dart_drake.rl.loop import export_policy, load_agent
+
+    config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))
+    smoke_overrides(config)
+    config.env_steps, config.eval_every = 12, 0
+    config.env.horizon = 4
+    train(config, tmp_path, progress=False, final_eval=False)
+    small = export_policy(tmp_path / "checkpoints" / "last.pt", tmp_path / "policy.pt")
+    assert small.stat().st_size < (tmp_path / "checkpoints" / "last.pt").stat().st_size
+    full, cfg = load_agent(tmp_path / "checkpoints" / "last.pt")
+    net, _ = load_agent(small)
+    assert cfg.env.horizon == 4
+    runs = [evaluate_policy(a, cfg.env, "unseen", 1, 5000, max_instances=1)
+            for a in (full, net)]
+    assert runs[0]["episodes"] == runs[1]["episodes"]
+    assert runs[0]["episodes"][0]["seed"] == 5000 and runs[0]["episodes"][0]["steps"] == 4
