@@ -113,18 +113,21 @@ def update_timings(config, reps: int) -> dict:
     }
 
 
-def bare_workers_sps(config, steps: int) -> float:
+def bare_workers_sps(config, steps: int, skip: int) -> float:
+    """Random actions; the first ``skip`` env steps untimed (as the training run's
+    warm-up), so both runs time the same episodes (same seeds, same autoresets)."""
     env = make_rollout_workers(config.workers, config.backend, env_id(config.env.family),
                                {"config": config.env})
+    n = config.workers
     try:
-        env.reset(seed=0)
+        env.reset(seed=config.seed)
         rng = np.random.default_rng(0)
-        for _ in range(3):
-            env.step(rng.uniform(-1, 1, (config.workers, ACTION_SIZE)).astype(np.float32))
+        for _ in range(-(-skip // n)):
+            env.step(rng.uniform(-1, 1, (n, ACTION_SIZE)).astype(np.float32))
         t = time.perf_counter()
-        for _ in range(steps // config.workers):
-            env.step(rng.uniform(-1, 1, (config.workers, ACTION_SIZE)).astype(np.float32))
-        return (steps // config.workers) * config.workers / (time.perf_counter() - t)
+        for _ in range(steps // n):
+            env.step(rng.uniform(-1, 1, (n, ACTION_SIZE)).astype(np.float32))
+        return (steps // n) * n / (time.perf_counter() - t)
     finally:
         env.close()
 
@@ -158,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
               "torch_threads": torch.get_num_threads()}
     report["update"] = update_timings(config, 3 if args.quick else args.reps)
     if not args.quick:
-        bare = bare_workers_sps(config, args.steps)
+        bare = bare_workers_sps(config, args.steps, config.batch_size)
         e2e = training_sps(config, args.steps, args.run_dir)
         report["end_to_end"] = {"workers": config.workers, "backend": config.backend,
                                 "utd": config.utd, "bare_workers_env_sps": round(bare, 2),

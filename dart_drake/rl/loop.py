@@ -206,7 +206,12 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                     updates += 1
                     n_upd_window += 1
                 update_time += time.perf_counter() - t0
-            collector.finish(pending)
+            try:
+                collector.finish(pending)
+            except Exception:
+                if stop["signal"] is None:
+                    raise
+                break  # Ctrl-C reached the worker processes too: keep what we have
             env_steps += env.num_envs
             steps_window += env.num_envs
             steps_learn += 0 if warm else env.num_envs
@@ -241,7 +246,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
         if bar is not None:
             bar.close()
         log.close()
-        env.close()
+        env.close(**({"terminate": True} if stop["signal"] is not None
+                     and hasattr(env, "step_async") else {}))
     return {"env_steps": env_steps, "updates": updates, "stopped_by_signal": stop["signal"],
             "wall_s": time.perf_counter() - t_start, **final,
             "train_env_sps": steps_learn / learn_s if learn_s > 0 else 0.0,
