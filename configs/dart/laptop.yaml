@@ -20,8 +20,10 @@ warmup_steps: 10000
 utd: 0.03125
 batch_size: 256
 buffer_capacity: 1000000
-eval_every: 100000
-eval_episodes_per_instance: 2
+# periodic evaluation in the learner's process (workers wait): 17 instances x 1 episode
+# x <= 250 steps each time; the final 20-per-instance evaluation is scripts/evaluate.py
+eval_every: 200000
+eval_episodes_per_instance: 1
 checkpoint_every: 50000
 log_every: 2000
 seed: 0
