@@ -35,10 +35,14 @@ class EpisodeStats:
     def metrics(self) -> dict[str, float]:
         if not self.successes:
             return {}
-        return {"rollout/success_rate": float(np.mean(self.successes)),
-                "rollout/ep_return": float(np.mean(self.returns)),
-                "rollout/ep_length": float(np.mean(self.lengths)),
-                "rollout/episodes": float(self.episodes)}
+        out = {"rollout/success_rate": float(np.mean(self.successes)),
+               "rollout/ep_return": float(np.mean(self.returns)),
+               "rollout/ep_length": float(np.mean(self.lengths)),
+               "rollout/episodes": float(self.episodes)}
+        won = [n for n, ok in zip(self.lengths, self.successes, strict=True) if ok]
+        if won:
+            out["rollout/success_steps"] = float(np.mean(won))
+        return out
 
 
 class Collector:

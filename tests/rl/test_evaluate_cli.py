@@ -21,3 +21,15 @@ def test_evaluate_cli_smoke(tmp_path):
         assert ep["seed"] == 123 and ep["steps"] == 5 and f"/{split}/" in ep["instance"]
         assert r["per_instance"] == {ep["instance"]: float(ep["success"])}
     assert "seen: success" in res.stdout and "unseen: success" in res.stdout
+
+
+def test_plot_training_reads_the_metrics_csv(tmp_path):
+    (tmp_path / "metrics.csv").write_text(
+        "env_steps,wall_s,name,value\n"
+        "100,1.0,rollout/success_rate,0.1\n200,2.0,rollout/success_rate,0.4\n"
+        "200,2.0,rollout/success_steps,120\n200,2.0,eval/seen_success_rate,0.5\n")
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot_training.py"),
+                          "--run", str(tmp_path)], capture_output=True, text=True,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "curve.png").stat().st_size > 1000
