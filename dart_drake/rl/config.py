@@ -164,6 +164,7 @@ class TrainConfig:
       log_every: env steps between metric rows.
       seed: training seed (workers get seed + i, the learner's generator dart.seed).
       device: ``cpu`` or ``cuda``.
+      torch_threads: intra-op threads of the learner (1: the workers need the cores).
       reason: free text: why these utd / batch / action_steps (from benchmarks/learner.py).
     """
 
@@ -188,6 +189,7 @@ class TrainConfig:
     log_every: int = 2_000
     seed: int = 0
     device: str = "cpu"
+    torch_threads: int = 1
     reason: str = ""
 
     def __post_init__(self) -> None:
@@ -201,7 +203,7 @@ class TrainConfig:
             raise ValueError(f"backend must be 'local' or 'ray', got {self.backend!r}")
         if self.device not in ("cpu", "cuda"):
             raise ValueError(f"device must be 'cpu' or 'cuda', got {self.device!r}")
-        for name in ("env_steps", "workers", "batch_size", "buffer_capacity",
+        for name in ("env_steps", "workers", "batch_size", "buffer_capacity", "torch_threads",
                      "eval_episodes_per_instance", "checkpoint_every", "log_every"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:

@@ -124,6 +124,7 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
     ``train_env_sps``: env steps/s after the warm-up, updates included)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(config.torch_threads)
     ckpt_path = out / "checkpoints" / "last.pt"
     state = load_run_checkpoint(ckpt_path) if resume else None
     if resume and state is None:
