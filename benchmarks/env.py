@@ -1,45 +1,72 @@
-"""Environment throughput: control steps/s with the full observation, physics alone,
-their ratio, where the time goes, and 1- vs 2-worker throughput (local and Ray).
+"""Environment throughput under exploration: control steps/s, physics alone, their
+ratio, where the time goes, a same-run comparison against another commit, and 1- vs
+2-worker throughput (local and Ray).
 
-Per family (instance ``<family>/seen/000``, reset seed 0, pose randomised):
+Workloads (``benchmarks/env_workload.py``): seeded uniform random actions of amplitude
+0.3 and 1.0 and a seeded Ornstein–Uhlenbeck process (the exploration workloads, the
+headline), and the scripted approach-and-close policy beside them; one env per family
+on ``<family>/seen/000``, ``--horizon`` control steps per episode, resets included.
 
-* ``build_s``: the first reset (building the instance's diagram) and a cached reset.
-* ``full``: ``env.step`` of a scripted approach-and-close policy (``gallery.
-  approach_action``: palm towards the handle frame, fingers close within 8 cm), ``--steps`` control
-  steps after ``--warmup``; split into ``advance`` (``Simulator.AdvanceTo``: plant, command
-  QP, LTL labeling, reward memory), ``render`` (depth + label images), ``observation``
-  (point cloud, imagined fingers, proprioception on the rendered images) and ``info``
-  (reward terms, success, LTL outputs), timed in a replica of ``DartEnv.step``.
-* ``physics``: the bare station diagram of the same instance and pose, fed the PD targets
-  the command system produced in the full run, one ``AdvanceTo`` per control step.
-* ``overhead_ratio`` = full step time / physics step time (target ≤ 1.3); steps/s per
-  core = 1 / full step time (the process is single-threaded; target ≥ 500).
+Per family:
 
-Scaling: ``make_rollout_workers(n, backend)`` for n = 1, 2 and both backends, the same
-seeded random actions, ``--vector-steps`` batched steps: env-steps/s and efficiency =
-throughput(2) / (2 · throughput(1)) (target ≥ 0.85).
+* ``exploration``: every workload's step median, resets and steps/s including resets;
+  ``full_step_median_ms`` pools the three exploration workloads.
+* ``parts`` (uniform 0.3): ``env.step`` replicated with its parts timed: ``advance``
+  (``Simulator.AdvanceTo``), ``render`` (depth + label images), ``observation`` (point
+  cloud, imagined fingers, proprioception) and ``info`` (reward terms, success, LTL).
+* ``advance_split``: the same steps' ``AdvanceTo`` under cProfile. Drake calls each
+  Python system's callback (event handler, output or cache calc) from inside
+  ``AdvanceTo``; a callback's cumulative time from that call site (its ``callers``
+  entry in pstats) is that system's share, keyed ``file:function``. ``plant_ms`` is
+  ``AdvanceTo`` minus them all (the plant, SceneGraph and the framework, C++).
+  Profiler overhead inflates the Python shares somewhat; the split is for ranking.
+* ``physics``: the bare station of the same instance and pose, fed the PD targets the
+  command system produced during the first uniform-0.3 episode, one ``AdvanceTo`` per
+  control step; ``overhead_ratio`` = full step median / physics step median.
 
-  python benchmarks/env.py [--families laptop toilet] [--steps 100] [--out FILE] [--quick]
+``--against COMMIT`` checks COMMIT out into a temporary git worktree
+(``dart_drake.bench.reference_checkout``) and runs ``env_workload.py`` (the exploration
+workloads) once on this tree's library and once on COMMIT's, in subprocesses, for
+``--rounds`` alternating rounds; per family ``speed_up`` = median over rounds of the
+reference's pooled step median / the same of the current code.
+
+  python benchmarks/env.py [--families laptop toilet] [--steps 100] [--against 6bbb7b6]
+                           [--out FILE] [--quick]
 """
 
 from __future__ import annotations
 
 import argparse
 import cProfile
+import json
 import os
 import pstats
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from dart_drake.bench import emit, machine_info, station_frame_ms
-from dart_drake.envs import DartEnv, env_id
-from dart_drake.envs.gallery import approach_action
+from dart_drake.bench import emit, machine_info, reference_checkout
+from dart_drake.envs import env_id
 from dart_drake.envs.station import build_env_station, object_pose, set_object_pose
 from dart_drake.models.objects.registry import CATEGORIES
 from dart_drake.systems.command import CONTROL_PERIOD
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from env_workload import (  # noqa: E402  (the workload file beside this one)
+    EXPLORATION,
+    make_env,
+    run_workload,
+    summary,
+    workload_actions,
+)
+
+WORKLOAD_SCRIPT = Path(__file__).resolve().parent / "env_workload.py"
 
 
 def _ms(samples: list[float]) -> dict:
@@ -47,91 +74,79 @@ def _ms(samples: list[float]) -> dict:
             "mean_ms": round(1e3 * statistics.fmean(samples), 3)}
 
 
-def decomposed_step(env: DartEnv, action: np.ndarray, times: dict) -> None:
-    """``env.step`` with its parts timed (same calls, same order)."""
-    ed = env.current
-    ctx = ed.simulator.get_mutable_context()
-    ed.diagram.GetInputPort("actions").FixValue(ctx, np.clip(action, -1, 1))
-    station = ed.diagram.GetSubsystemByName("station")
-    st_ctx = station.GetMyContextFromRoot(ctx)
-    t0 = time.perf_counter()
-    ed.simulator.AdvanceTo((env._step_count + 1) * CONTROL_PERIOD)
-    t1 = time.perf_counter()
-    station.GetOutputPort("camera.depth_image").Eval(st_ctx)
-    station.GetOutputPort("camera.label_image").Eval(st_ctx)
-    t2 = time.perf_counter()
-    env._observation()
-    t3 = time.perf_counter()
-    env._step_info()
-    t4 = time.perf_counter()
-    env._step_count += 1
-    for key, dt in (("advance", t1 - t0), ("render", t2 - t1), ("observation", t3 - t2),
-                    ("info", t4 - t3), ("total", t4 - t0)):
-        times[key].append(dt)
+def _advance(env) -> None:
+    env.current.simulator.AdvanceTo((env._step_count + 1) * CONTROL_PERIOD)
 
 
-def bench_family(family: str, steps: int, warmup: int, profile: bool) -> dict:
-    iid = f"{family}/seen/000"
-    env = DartEnv(family=family, instances=[iid], horizon=10**6)
-    t0 = time.perf_counter()
-    env.reset(seed=0)
-    build = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    env.reset(seed=0)
-    cached = time.perf_counter() - t0
-    X_WO = object_pose(env.current.station, env.plant_context)
-    # full env.step
-    full, targets = [], []
-    arm_port = env.current.command.GetOutputPort("arm.desired_state")
-    hand_port = env.current.command.GetOutputPort("hand.desired_state")
-    cmd_ctx = env.current.sub_context(env.current.command)
-    for i in range(warmup + steps):
-        a = approach_action(env)
-        t = time.perf_counter()
-        env.step(a)
-        if i >= warmup:
-            full.append(time.perf_counter() - t)
-        # the PD targets applied during the step just taken (held since its start)
-        targets.append((arm_port.Eval(cmd_ctx).copy(), hand_port.Eval(cmd_ctx).copy()))
-    contacts = env.current.task.contact_summary(env.plant_context)
-    # parts, in a replica of step()
-    env.reset(seed=0)
+def decomposed_run(env, actions: np.ndarray) -> tuple[dict, list, dict]:
+    """``env.step`` replicated with its parts timed (same calls, same order), from
+    ``reset(seed=0)``, resetting at the horizon. Returns the parts' samples, the PD
+    targets of the first episode and the advance split (a second, profiled pass)."""
     parts = {k: [] for k in ("advance", "render", "observation", "info", "total")}
-    for i in range(warmup + steps):
-        sample = parts if i >= warmup else {k: [] for k in parts}
-        decomposed_step(env, approach_action(env), sample)
-    prof = None
-    if profile:
+    targets = []
+    for profiled in (False, True):
         env.reset(seed=0)
-        pr = cProfile.Profile()
-        pr.enable()
-        for _ in range(steps):
-            env.step(approach_action(env))
-        pr.disable()
-        stats = pstats.Stats(pr).sort_stats("tottime")
-        prof = [{"function": f"{k[0].split('/')[-1]}:{k[1]}({k[2]})",
-                 "tottime_ms_per_step": round(1e3 * v[2] / steps, 3)}
-                for k, v in list(sorted(stats.stats.items(), key=lambda kv: -kv[1][2]))[:12]]
-    physics = bench_physics(env, X_WO, targets, warmup)
-    full_ms = statistics.median(full)
-    return {"family": family, "instance": iid,
-            "build_s": {"first_reset": round(build, 3), "cached_reset": round(cached, 4)},
-            "full_step": _ms(full), "steps_per_s_per_core": round(1.0 / full_ms, 1),
-            "parts": {k: _ms(v) for k, v in parts.items()},
-            "physics_step": _ms(physics),
-            "physics_steps_per_s": round(1.0 / statistics.median(physics), 1),
-            "overhead_ratio": round(full_ms / statistics.median(physics), 3),
-            "hand_parts_on_object_at_end": len(contacts.fingers_on_object)
-            + int(contacts.palm_on_object),
-            "profile_top_tottime": prof}
+        prof, first_episode = cProfile.Profile(), True
+        for a in actions:
+            ed = env.current
+            ctx = ed.simulator.get_mutable_context()
+            ed.diagram.GetInputPort("actions").FixValue(ctx, np.clip(a, -1, 1))
+            station = ed.diagram.GetSubsystemByName("station")
+            st_ctx = station.GetMyContextFromRoot(ctx)
+            t0 = time.perf_counter()
+            if profiled:
+                prof.runcall(_advance, env)
+            else:
+                _advance(env)
+            t1 = time.perf_counter()
+            station.GetOutputPort("camera.depth_image").Eval(st_ctx)
+            station.GetOutputPort("camera.label_image").Eval(st_ctx)
+            t2 = time.perf_counter()
+            env._observation()
+            t3 = time.perf_counter()
+            info = env._step_info()
+            t4 = time.perf_counter()
+            env._step_count += 1
+            if not profiled:
+                for key, dt in (("advance", t1 - t0), ("render", t2 - t1),
+                                ("observation", t3 - t2), ("info", t4 - t3),
+                                ("total", t4 - t0)):
+                    parts[key].append(dt)
+                if first_episode:
+                    cmd, cctx = ed.command, ed.sub_context(ed.command)
+                    targets.append((cmd.GetOutputPort("arm.desired_state").Eval(cctx).copy(),
+                                    cmd.GetOutputPort("hand.desired_state").Eval(cctx).copy()))
+            if (env._step_count >= env.config.horizon or info["is_success"]
+                    or info["ltl_done"]):
+                env.reset(seed=env._step_count)
+                first_episode = False
+    return parts, targets, advance_split(prof, len(actions))
 
 
-def bench_physics(env: DartEnv, X_WO, targets, warmup: int) -> list[float]:
+def advance_split(prof: cProfile.Profile, steps: int) -> dict:
+    stats = pstats.Stats(prof).stats
+    adv = [k for k in stats if "AdvanceTo" in k[2]]
+    if not adv:
+        return {}
+    total = sum(stats[k][3] for k in adv)
+    systems: dict[str, float] = {}
+    for key, (_, _, _, _, callers) in stats.items():
+        for caller in adv:
+            if caller in callers:
+                name = f"{Path(key[0]).stem}:{key[2]}"
+                systems[name] = systems.get(name, 0.0) + callers[caller][3]
+    python = sum(systems.values())
+    return {"advance_profiled_ms": round(1e3 * total / steps, 3),
+            "plant_ms": round(1e3 * (total - python) / steps, 3),
+            "python_systems_ms": {k: round(1e3 * v / steps, 3) for k, v in
+                                  sorted(systems.items(), key=lambda kv: -kv[1])}}
+
+
+def bench_physics(env, X_WO, targets, warmup: int) -> list[float]:
     station = build_env_station(env.current.station.scenario)
     sim = Simulator(station.diagram)
     ctx = sim.get_mutable_context()
-    pc = station.plant.GetMyMutableContextFromRoot(ctx)
-    set_object_pose(station, pc, X_WO)
+    set_object_pose(station, station.plant.GetMyMutableContextFromRoot(ctx), X_WO)
     arm_in = station.diagram.GetInputPort("arm.desired_state")
     hand_in = station.diagram.GetInputPort("hand.desired_state")
     arm_in.FixValue(ctx, targets[0][0])
@@ -148,53 +163,133 @@ def bench_physics(env: DartEnv, X_WO, targets, warmup: int) -> list[float]:
     return out
 
 
-def bench_vector(backend: str, n: int, steps: int, warmup: int, family: str) -> dict:
+def profile_top(env, actions: np.ndarray, n: int = 12) -> list[dict]:
+    env.reset(seed=0)
+    pr = cProfile.Profile()
+    for a in actions:
+        pr.runcall(env.step, a)
+        if env._step_count >= env.config.horizon:
+            env.reset(seed=0)
+    stats = pstats.Stats(pr).stats
+    top = sorted(stats.items(), key=lambda kv: -kv[1][2])[:n]
+    return [{"function": f"{Path(k[0]).name}:{k[1]}({k[2]})",
+             "tottime_ms_per_step": round(1e3 * v[2] / len(actions), 3)} for k, v in top]
+
+
+def bench_family(family: str, steps: int, horizon: int, warmup: int, profile: bool) -> dict:
+    env = make_env(family, horizon)
+    t0 = time.perf_counter()
+    env.reset(seed=0)
+    build = time.perf_counter() - t0
+    X_WO = object_pose(env.current.station, env.plant_context)
+    runs = {w: run_workload(env, w, steps) for w in (*EXPLORATION, "scripted")}
+    pooled = [s for w in EXPLORATION for s in runs[w]["step_s"]]
+    parts, targets, split = decomposed_run(env, workload_actions("uniform_0.3", steps))
+    physics = bench_physics(env, X_WO, targets, min(warmup, len(targets) // 2))
+    full = statistics.median(pooled)
+    phys = statistics.median(physics)
+    env.reset(seed=0)
+    return {"family": family, "instance": f"{family}/seen/000", "build_s": round(build, 3),
+            "full_step_median_ms": round(1e3 * full, 3),
+            "steps_per_s_per_core": round(1.0 / full, 1),
+            "exploration": {w: summary(r) for w, r in runs.items()},
+            "parts": {k: _ms(v) for k, v in parts.items()}, "advance_split": split,
+            "physics_step": _ms(physics), "physics_steps_per_s": round(1.0 / phys, 1),
+            "overhead_ratio": round(full / phys, 3),
+            "profile_top_tottime": (profile_top(env, workload_actions("uniform_0.3", steps))
+                                    if profile else None)}
+
+
+def _rss_mb(pid: int) -> float | None:
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            kb = next(int(line.split()[1]) for line in f if line.startswith("VmRSS"))
+        return round(kb / 1024, 1)
+    except (OSError, StopIteration):
+        return None
+
+
+def _worker_rss(workers, backend: str) -> list:
+    if backend == "local":
+        return [_rss_mb(p.pid) for p in workers.processes]
+    pids = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/cmdline", "rb") as f:
+                    if f.read().startswith(b"ray::_EnvWorker"):
+                        pids.append(int(entry))
+            except OSError:
+                pass
+    return [_rss_mb(p) for p in pids]
+
+
+def bench_vector(backend: str, n: int, steps: int, warmup: int, family: str,
+                 horizon: int) -> dict:
     from dart_drake.envs.rollout import make_rollout_workers
 
-    kwargs = {"instances": [f"{family}/seen/000"], "horizon": 10**6}
+    kwargs = {"instances": [f"{family}/seen/000"], "horizon": horizon}
     workers = make_rollout_workers(n, backend, env_id(family), kwargs)
     try:
         workers.reset(seed=0)
-        rng = np.random.default_rng(0)
-        actions = 0.3 * rng.uniform(-1, 1, (warmup + steps, 26)).astype(np.float32)
+        actions = workload_actions("uniform_0.3", warmup + steps).astype(np.float32)
         for i in range(warmup):
             workers.step(np.repeat(actions[i][None], n, 0))
         t = time.perf_counter()
         for i in range(warmup, warmup + steps):
             workers.step(np.repeat(actions[i][None], n, 0))
         dt = time.perf_counter() - t
+        rss = _worker_rss(workers, backend)
     finally:
         workers.close()
     return {"backend": backend, "workers": n, "batched_steps": steps,
-            "env_steps_per_s": round(n * steps / dt, 2)}
+            "env_steps_per_s": round(n * steps / dt, 2), "worker_rss_mb": rss,
+            "load_average_1min": round(os.getloadavg()[0], 2)}
 
 
-def render_what_if(frames: int = 30) -> dict:
-    """Depth + label render ms of each family's station (seen/000, nominal pose) and, for
-    the bucket, with its handle's capsules out of the perception role (where the bucket's
-    render time goes; not a configuration the env uses)."""
-    from pydrake.geometry import Capsule, Role
+def _workload_subprocess(pythonpath: str | None, args) -> dict:
+    env = dict(os.environ)
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath + os.pathsep + env.get("PYTHONPATH", "")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "w.json"
+        subprocess.run([sys.executable, str(WORKLOAD_SCRIPT), "--families", *args.families,
+                        "--steps", str(args.steps), "--horizon", str(args.horizon),
+                        "--json", str(out)], check=True, env=env, cwd=tmp, timeout=3600)
+        return json.loads(out.read_text())
 
-    from dart_drake.envs.config import EnvConfig
-    from dart_drake.envs.diagram import env_scenario
-    from dart_drake.models.objects.poses import NOMINAL_POSE
 
-    def render_ms(family: str, drop_capsules: bool) -> float:
-        st = build_env_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
-        plant, inspector = st.plant, st.scene_graph.model_inspector()
-        if drop_capsules:
-            for b in plant.GetBodyIndices(st.obj.model_instance):
-                for g in plant.GetVisualGeometriesForBody(plant.get_body(b)):
-                    if (isinstance(inspector.GetShape(g), Capsule)
-                            and inspector.GetPerceptionProperties(g) is not None):
-                        st.scene_graph.RemoveRole(plant.get_source_id(), g, Role.kPerception)
-        ctx = st.diagram.CreateDefaultContext()
-        set_object_pose(st, plant.GetMyMutableContextFromRoot(ctx), NOMINAL_POSE[family])
-        return round(station_frame_ms(st, ctx, frames), 3)
-
-    result = {f"{f}_render_median_ms": render_ms(f, False) for f in CATEGORIES}
-    result["bucket_without_handle_capsules_render_median_ms"] = render_ms("bucket", True)
-    return result
+def against(commit: str, args) -> dict:
+    """The interleaved same-run comparison (see the module docstring)."""
+    rev = subprocess.run(["git", "rev-parse", commit], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    rounds: dict[str, list] = {"current": [], "reference": []}
+    with reference_checkout(rev) as ref_path:
+        for r in range(args.rounds):
+            order = ("current", "reference") if r % 2 == 0 else ("reference", "current")
+            for side in order:
+                rounds[side].append(_workload_subprocess(
+                    str(ref_path) if side == "reference" else None, args))
+    per_family, speed_ups = {}, []
+    for family in args.families:
+        med = {side: statistics.median(run["families"][family]["exploration_step_median_ms"]
+                                       for run in rounds[side]) for side in rounds}
+        speed_ups.append(med["reference"] / med["current"])
+        per_family[family] = {
+            "current_step_median_ms": round(med["current"], 3),
+            "reference_step_median_ms": round(med["reference"], 3),
+            "speed_up": round(speed_ups[-1], 3),
+            "rounds_ms": {side: [run["families"][family]["exploration_step_median_ms"]
+                                 for run in rounds[side]] for side in rounds},
+            "steps_per_s_incl_resets": {side: [
+                {w: s["steps_per_s_incl_resets"] for w, s in
+                 run["families"][family]["workloads"].items()} for run in rounds[side]]
+                for side in rounds}}
+    return {"reference_commit": rev, "rounds": args.rounds,
+            "imported_from": {side: rounds[side][0]["dart_drake_file"] for side in rounds},
+            "families": per_family,
+            "speed_up_median_over_families": round(statistics.median(speed_ups), 3),
+            "speed_up_min": round(min(speed_ups), 3)}
 
 
 def _plant_config() -> dict:
@@ -206,46 +301,46 @@ def _plant_config() -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--families", nargs="+", default=list(CATEGORIES),
-                        help="families to measure (default: all seven)")
-    parser.add_argument("--steps", type=int, default=100, help="measured control steps")
-    parser.add_argument("--warmup", type=int, default=10, help="unmeasured steps first")
-    parser.add_argument("--vector-steps", type=int, default=60,
-                        help="measured batched steps per scaling configuration")
-    parser.add_argument("--vector-family", default="laptop", help="family of the scaling runs")
-    parser.add_argument("--no-ray", action="store_true", help="skip the Ray backend")
-    parser.add_argument("--no-profile", action="store_true", help="skip the cProfile run")
-    parser.add_argument("--out", default=None, help="also write the JSON to this file")
-    parser.add_argument("--quick", "--test", action="store_true",
-                        help="smoke run: one family, 5 steps, 5 vector steps, no Ray")
-    args = parser.parse_args()
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--families", nargs="+", default=list(CATEGORIES))
+    p.add_argument("--steps", type=int, default=100, help="control steps per workload")
+    p.add_argument("--horizon", type=int, default=50, help="episode length (resets included)")
+    p.add_argument("--warmup", type=int, default=5, help="unmeasured physics steps")
+    p.add_argument("--against", default=None, help="reference commit for the speed-up")
+    p.add_argument("--rounds", type=int, default=3, help="alternating rounds of --against")
+    p.add_argument("--vector-steps", type=int, default=60)
+    p.add_argument("--vector-family", default="laptop")
+    p.add_argument("--no-ray", action="store_true", help="skip the Ray backend")
+    p.add_argument("--no-profile", action="store_true", help="skip the cProfile top list")
+    p.add_argument("--out", default=None, help="also write the JSON to this file")
+    p.add_argument("--quick", "--test", action="store_true",
+                   help="smoke run: one family, 6 steps, horizon 4, 4 vector steps, no Ray")
+    args = p.parse_args()
     if args.quick:
-        args.families, args.steps, args.warmup = args.families[:1], 5, 2
-        args.vector_steps, args.no_ray = 5, True
+        args.families, args.steps, args.horizon, args.warmup = args.families[:1], 6, 4, 1
+        args.vector_steps, args.no_ray, args.rounds = 4, True, 1
     start = machine_info()
-    families = [bench_family(f, args.steps, args.warmup, not args.no_profile)
+    families = [bench_family(f, args.steps, args.horizon, args.warmup, not args.no_profile)
                 for f in args.families]
-    what_if = render_what_if(5 if args.quick else 30)
+    comparison = against(args.against, args) if args.against else None
     scaling = []
     for backend in ("local",) + (() if args.no_ray else ("ray",)):
-        runs = [bench_vector(backend, n, args.vector_steps, args.warmup, args.vector_family)
-                for n in (1, 2)]
+        runs = [bench_vector(backend, n, args.vector_steps, args.warmup, args.vector_family,
+                             args.horizon) for n in (1, 2)]
         eff = runs[1]["env_steps_per_s"] / (2 * runs[0]["env_steps_per_s"])
         scaling.append({"backend": backend, "runs": runs, "efficiency_2": round(eff, 3)})
     result = {"benchmark": "env",
-              "config": {"steps": args.steps, "warmup": args.warmup,
+              "config": {"steps": args.steps, "horizon": args.horizon,
+                         "warmup": args.warmup, "workloads": [*EXPLORATION, "scripted"],
                          "vector_steps": args.vector_steps,
                          "vector_family": args.vector_family, "control_period_s": 0.04,
                          "plant": _plant_config(), "camera": "64x64 depth+label, VTK EGL",
-                         "num_points": 512, "imagined_points": 120,
-                         "policy": "scripted approach-and-close (full/physics); seeded "
-                                   "random actions, amplitude 0.3 (scaling)",
-                         "targets": {"steps_per_s_per_core": 500, "overhead_ratio": 1.3,
-                                     "efficiency_2": 0.85}},
+                         "targets": {"speed_up_median": 3.0, "speed_up_min": 2.0,
+                                     "overhead_ratio": 1.5, "efficiency_2_local": 0.85,
+                                     "efficiency_2_ray": 0.8}},
               "machine": start, "load_average_1min_at_end": round(os.getloadavg()[0], 2),
-              "families": families, "render_what_if": what_if, "scaling": scaling}
+              "families": families, "against": comparison, "scaling": scaling}
     emit(result, args.out)
 
 

@@ -1,14 +1,20 @@
 """Shared plumbing of the ``benchmarks/`` scripts: the machine description every
-report carries, printing/writing the JSON report, and a camera frame timer."""
+report carries, printing/writing the JSON report, a camera frame timer and a temporary
+checkout of another commit's library (``reference_checkout``)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
+import shutil
 import statistics
+import subprocess
+import tempfile
 import time
 from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 
 
 def _cpu_model() -> str:
@@ -61,3 +67,33 @@ def station_frame_ms(station, context, frames: int, warmup: int = 5) -> float:
             samples.append(time.perf_counter() - t)
     plant.SetPositions(plant_context, q0)
     return 1e3 * statistics.median(samples)
+
+
+@contextlib.contextmanager
+def reference_checkout(commit: str, repo: str | Path = "."):
+    """Check ``commit`` out into a temporary ``git worktree`` and yield a folder to put on
+    ``PYTHONPATH`` so that ``import dart_drake`` imports that commit's library.
+
+    The repository maps ``models/`` and ``systems/`` into the package
+    (``[tool.setuptools.package-dir]``), so the folder holds a ``dart_drake/`` of
+    symlinks: every entry of the worktree's ``dart_drake/`` plus ``models`` and
+    ``systems``. (``PYTHONPATH`` entries are searched before the editable install's
+    finder, which setuptools appends to ``sys.meta_path``.) Both are removed on exit."""
+    repo = Path(repo).resolve()
+    tmp = Path(tempfile.mkdtemp(prefix="dart_drake_ref_"))
+    tree, root = tmp / "tree", tmp / "path"
+    subprocess.run(["git", "-C", str(repo), "worktree", "add", "--detach", "-q", str(tree),
+                    commit], check=True)
+    try:
+        package = root / "dart_drake"
+        package.mkdir(parents=True)
+        for entry in (tree / "dart_drake").iterdir():
+            (package / entry.name).symlink_to(entry)
+        for name in ("models", "systems"):
+            (package / name).symlink_to(tree / name)
+        yield root
+    finally:
+        subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force", str(tree)],
+                       check=False)
+        shutil.rmtree(tmp, ignore_errors=True)
+        subprocess.run(["git", "-C", str(repo), "worktree", "prune"], check=False)
