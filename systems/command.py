@@ -39,7 +39,8 @@ import casadi as ca
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from dart_drake.models.robot import PALM_CENTER_P, Robot
 from dart_drake.models.ur10e import (
@@ -163,7 +164,6 @@ class CommandSystem(LeafSystem):
         self._safety = SafetyConfig() if safety is None else safety
         self._box_lo, self._box_hi = self._safety.box()
         self._qp = DlsSafetyQp()
-        self._scratch = plant.CreateDefaultContext()  # FK buffer; results depend on inputs only
         self._arm_q_idx = np.array([plant.get_joint(j).position_start()
                                     for j in plant.GetJointIndices(robot.arm)
                                     if plant.get_joint(j).num_positions() == 1])
@@ -181,6 +181,13 @@ class CommandSystem(LeafSystem):
         nx = plant.num_multibody_states()
         self._actions = self.DeclareVectorInputPort("actions", ACTION_SIZE)
         self._state_in = self.DeclareVectorInputPort("plant_state", nx)
+        # The arm's kinematics for the Jacobian: a plant context (default values except
+        # the arm's positions, taken from plant_state) kept in this system's Context.
+        self._arm_kinematics = self.DeclareCacheEntry(
+            "arm kinematics", ValueProducer(
+                allocate=lambda: AbstractValue.Make(plant.CreateDefaultContext()),
+                calc=self._calc_arm_kinematics),
+            prerequisites_of_calc={self.input_port_ticket(self._state_in.get_index())})
         ctx = plant.CreateDefaultContext()
         arm0 = np.concatenate([plant.GetPositions(ctx, robot.arm), np.zeros(6)])
         hand0 = np.concatenate([[j.get_default_angle() for j in joints], np.zeros(20)])
@@ -201,10 +208,21 @@ class CommandSystem(LeafSystem):
         u = 0.5 * (np.clip(a_hand, -1, 1) + 1.0)
         return self._hand_lo + u * (self._hand_hi - self._hand_lo)
 
-    def filter_twist(self, q_arm: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, bool]:
-        """Joint velocities for palm twist V (world frame); returns (v, intervened)."""
-        plant, ctx = self._plant, self._scratch
-        plant.SetPositions(ctx, self._robot.arm, q_arm)
+    def _calc_arm_kinematics(self, context, value: AbstractValue) -> None:
+        self._plant.SetPositions(value.get_mutable_value(), self._robot.arm,
+                                 self._state_in.Eval(context)[self._arm_q_idx])
+
+    def filter_twist(self, q_arm: np.ndarray, V: np.ndarray,
+                     arm_context=None) -> tuple[np.ndarray, bool]:
+        """Joint velocities for palm twist V (world frame); returns (v, intervened).
+
+        ``arm_context``: a plant context whose arm positions are ``q_arm`` and every
+        other value the plant's default (the system passes its cached one); a fresh
+        one is made when None."""
+        plant, ctx = self._plant, arm_context
+        if ctx is None:
+            ctx = plant.CreateDefaultContext()
+            plant.SetPositions(ctx, self._robot.arm, q_arm)
         palm = self._robot.palm_body.body_frame()
         J_full = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, palm,
                                                    PALM_CENTER_P, plant.world_frame(),
@@ -232,7 +250,7 @@ class CommandSystem(LeafSystem):
         x = self._state_in.Eval(context)
         q_arm = x[self._arm_q_idx]
         V = np.concatenate([a[0:3] * MAX_LINEAR, a[3:6] * MAX_ANGULAR])
-        v, intervened = self.filter_twist(q_arm, V)
+        v, intervened = self.filter_twist(q_arm, V, self._arm_kinematics.Eval(context))
         discrete_state.get_mutable_vector(self._arm_state).SetFromVector(
             np.concatenate([q_arm + v * self._period, v]))
         discrete_state.get_mutable_vector(self._hand_state).SetFromVector(
