@@ -49,8 +49,9 @@ from pydrake.multibody.tree import Body, Frame, Joint, JointActuatorIndex, Model
 from dart_drake.models.mjcf_convert import MjcfModel, load_mjcf, quat_to_matrix
 from dart_drake.models.mjcf_to_sdf import geom_role, write_sdf
 
-CONVERTER_VERSION = "5"
-PERCEPTION_MIN_FACES = 200
+CONVERTER_VERSION = "6"
+PERCEPTION_MIN_FACES = 40
+PERCEPTION_FACE_RATIO = 48
 SOURCE_ENTRY = "hand/reach.xml"
 ROOT_BODY = "robot0:forearm"
 NAME_PREFIX = "robot0:"
@@ -125,12 +126,14 @@ def perception_mesh(tm: trimesh.Trimesh) -> trimesh.Trimesh:
 
     The camera renders 64x64 images in which a pixel spans ~2.5 cm at the object, so the
     full meshes (≈ 34k triangles for the hand, 19k of them the forearm) cost render time
-    and buy nothing. Quadric decimation to max(``PERCEPTION_MIN_FACES``, faces / 16)
-    keeps the finger, palm and wrist surfaces within a few mm. A mesh whose open
+    and buy nothing. Quadric decimation to max(``PERCEPTION_MIN_FACES``, faces /
+    ``PERCEPTION_FACE_RATIO``) (40, /48; was 200, /16: the distinct meshes' 3.5k
+    triangles are now 1.3k) keeps the labeled cloud (tests/systems/
+    test_perception_meshes.py). A mesh whose open
     boundaries stop the decimation far above the target (the forearm shell) is replaced
     by its decimated convex hull, which is what a camera sees of it from outside.
     """
-    target = max(PERCEPTION_MIN_FACES, len(tm.faces) // 16)
+    target = max(PERCEPTION_MIN_FACES, len(tm.faces) // PERCEPTION_FACE_RATIO)
     if len(tm.faces) <= target:
         return tm
     merged = tm.copy()

@@ -37,9 +37,9 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from dart_drake.models.robot import PALM_CENTER_P, Robot

@@ -8,14 +8,24 @@ polyhedron is indistinguishable, so ``use_low_poly_perception`` gives every such
 geometry a perception-only in-memory mesh twin (same body, pose, colour and
 perception properties) and drops the original's perception role. Illustration and
 proximity geometry are untouched.
+
+Each perception geometry is one draw of the VTK camera (~32 us a draw, ~0.13 us a
+triangle per depth + label frame: ``results/render_cost.json``), so
+``merge_perception_per_body`` goes further for the bodies it is given (the station
+gives the robot's and the object's): all perception geometries of one body become a
+single perception-only mesh (boxes exact, cylinders and round shapes low-poly, meshes
+as they are), one draw per link.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import trimesh
 from pydrake.common import MemoryFile
 from pydrake.geometry import (
+    Box,
     Capsule,
+    Cylinder,
     Ellipsoid,
     InMemoryMesh,
     Mesh,
@@ -24,6 +34,7 @@ from pydrake.geometry import (
     SceneGraph,
     Sphere,
 )
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 
@@ -43,6 +54,60 @@ def low_poly_mesh(shape) -> trimesh.Trimesh | None:
         m.apply_scale([shape.a(), shape.b(), shape.c()])
         return m
     return None
+
+
+def perception_trimesh(shape) -> trimesh.Trimesh | None:
+    """A triangle mesh of ``shape`` for the camera (None if not supported)."""
+    if isinstance(shape, Box):
+        return trimesh.creation.box(extents=[shape.width(), shape.depth(), shape.height()])
+    if isinstance(shape, Cylinder):
+        return trimesh.creation.cylinder(radius=shape.radius(), height=shape.length(),
+                                         sections=AROUND)
+    if isinstance(shape, Mesh) and shape.source().is_path():
+        m = trimesh.load(shape.source().path(), force="mesh")
+        m.apply_scale(shape.scale3())
+        return m
+    return low_poly_mesh(shape)
+
+
+def merge_perception_per_body(plant: MultibodyPlant, scene_graph: SceneGraph,
+                              bodies) -> int:
+    """Replace the perception geometries of each of ``bodies`` that has two or more (or
+    one cylinder, which VTK tessellates finely) by one perception-only mesh (see the
+    module docstring). Call before ``plant.Finalize()``; returns the number of
+    geometries replaced. A body with a shape :func:`perception_trimesh` does not
+    support is left as it is."""
+    if plant.is_finalized():
+        raise RuntimeError("merge_perception_per_body must run before plant.Finalize()")
+    inspector = scene_graph.model_inspector()
+    source = plant.get_source_id()
+    merged = []
+    for body in bodies:
+        gids = [g for g in plant.GetVisualGeometriesForBody(body)
+                if inspector.GetPerceptionProperties(g) is not None]
+        if len(gids) == 0 or (len(gids) == 1 and not isinstance(
+                inspector.GetShape(gids[0]), Cylinder)):
+            continue
+        parts = []
+        for g in gids:
+            m = perception_trimesh(inspector.GetShape(g))
+            if m is None:
+                break
+            parts.append(m.apply_transform(inspector.GetPoseInFrame(g).GetAsMatrix4()))
+        if len(parts) < len(gids):
+            continue
+        props = inspector.GetPerceptionProperties(gids[0])
+        merged.append((body, trimesh.util.concatenate(parts), type(props)(props), len(gids)))
+        for g in gids:
+            scene_graph.RemoveRole(source, g, Role.kPerception)
+    for body, mesh, props, _ in merged:
+        name = f"{body.name()}_merged_perception"
+        twin = plant.RegisterVisualGeometry(body, RigidTransform(), _in_memory(mesh, name),
+                                            name, np.array([0.8, 0.8, 0.8, 1.0]))
+        scene_graph.RemoveRole(source, twin, Role.kIllustration)
+        scene_graph.RemoveRole(source, twin, Role.kPerception)
+        scene_graph.AssignRole(source, twin, props, RoleAssign.kNew)
+    return sum(n for *_, n in merged)
 
 
 def _in_memory(mesh: trimesh.Trimesh, name: str) -> Mesh:

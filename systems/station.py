@@ -54,7 +54,10 @@ from pydrake.systems.sensors import RgbdSensor
 
 from dart_drake.models.robot import ROBOT_HOME_ARM_Q, Robot, add_robot
 from dart_drake.systems import labels
-from dart_drake.systems.perception_proxies import use_low_poly_perception
+from dart_drake.systems.perception_proxies import (
+    merge_perception_per_body,
+    use_low_poly_perception,
+)
 from dart_drake.systems.scenario import Scenario
 from dart_drake.systems.settable_pose import add_floor, filter_for_locked_joints
 
@@ -182,6 +185,8 @@ def build_station(scenario: Scenario | None = None, meshcat: Meshcat | None = No
     robot = add_robot(plant, scenario.robot_base.GetDeterministicValue())
     floor_joint = add_floor(plant, locked=scenario.object_base == "planar")
     obj = _add_object(plant, scene_graph, scenario)
+    merge_perception_per_body(plant, scene_graph, [plant.get_body(b) for m in (
+        robot.arm, robot.hand_instance, obj.model_instance) for b in plant.GetBodyIndices(m)])
     use_low_poly_perception(plant, scene_graph)
     plant.Finalize()
     if floor_joint is not None:

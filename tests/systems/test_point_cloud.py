@@ -4,6 +4,8 @@ Independent references: analytic distances to the boxes / sphere / cylinder the 
 made of, Drake's own DepthImageToPointCloud, and the statistics the augmentation promises.
 """
 
+import io
+
 import numpy as np
 import pydrake.geometry as geom
 import pytest
@@ -358,7 +360,14 @@ def _perception_distance(p_W, inspector, query_object, geometry_ids):
     for gid in geometry_ids:
         shape, X_WG = inspector.GetShape(gid), query_object.GetPoseInWorld(gid)
         if isinstance(shape, geom.Mesh):
-            mesh = trimesh.load(shape.source().path(), force="mesh", process=False)
+            source = shape.source()
+            if source.is_path():
+                mesh = trimesh.load(source.path(), force="mesh", process=False)
+            else:  # the station's in-memory camera stand-ins (systems/perception_proxies)
+                f = source.in_memory().mesh_file
+                mesh = trimesh.load(io.BytesIO(bytes(f.contents(), "latin1") if isinstance(
+                    f.contents(), str) else f.contents()), file_type=f.extension().lstrip("."),
+                    force="mesh", process=False)
             mesh.apply_scale(shape.scale3()).apply_transform(X_WG.GetAsMatrix4())
             d = trimesh.proximity.closest_point(mesh, p_W)[1]
         else:
