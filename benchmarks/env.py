@@ -67,6 +67,7 @@ from env_workload import (  # noqa: E402  (the workload file beside this one)
 )
 
 WORKLOAD_SCRIPT = Path(__file__).resolve().parent / "env_workload.py"
+REPO = Path(__file__).resolve().parents[1]
 
 
 def _ms(samples: list[float]) -> dict:
@@ -261,10 +262,10 @@ def _workload_subprocess(pythonpath: str | None, args) -> dict:
 
 def against(commit: str, args) -> dict:
     """The interleaved same-run comparison (see the module docstring)."""
-    rev = subprocess.run(["git", "rev-parse", commit], capture_output=True, text=True,
-                         check=True).stdout.strip()
+    rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", commit], capture_output=True,
+                         text=True, check=True).stdout.strip()
     rounds: dict[str, list] = {"current": [], "reference": []}
-    with reference_checkout(rev) as ref_path:
+    with reference_checkout(rev, REPO) as ref_path:
         for r in range(args.rounds):
             order = ("current", "reference") if r % 2 == 0 else ("reference", "current")
             for side in order:

@@ -30,7 +30,20 @@ def test_benchmark_quick_mode_reports_json(script, args, tmp_path):
 @pytest.mark.slow
 def test_env_benchmark_quick_mode(tmp_path):
     out = tmp_path / "env.json"
-    subprocess.run([sys.executable, str(BENCH / "env.py"), "--quick", "--no-ray", "--out",
-                    str(out)], check=True, capture_output=True, text=True, timeout=1200)
+    against = []
+    if (BENCH.parent / ".git").exists():  # a git checkout: compare against its HEAD
+        against = ["--against", "HEAD"]
+    subprocess.run([sys.executable, str(BENCH / "env.py"), "--quick", "--no-ray", *against,
+                    "--out", str(out)], check=True, capture_output=True, text=True,
+                   timeout=1200, cwd=BENCH.parent)
     report = json.loads(out.read_text())
     assert report["config"]["plant"]["time_step_s"] > 0
+    family = report["families"][0]
+    # resets at the (quick) horizon are part of every exploration workload
+    assert all(w["episodes"] >= 2 for w in family["exploration"].values())
+    assert family["overhead_ratio"] > 0 and family["advance_split"]["plant_ms"] > 0
+    assert any(k.startswith("command:") for k in family["advance_split"]["python_systems_ms"])
+    if against:
+        comparison = report["against"]
+        assert "dart_drake_ref_" in comparison["imported_from"]["reference"]
+        assert comparison["families"][family["family"]]["speed_up"] > 0
