@@ -49,9 +49,9 @@ from pydrake.multibody.tree import Body, Frame, Joint, JointActuatorIndex, Model
 from dart_drake.models.mjcf_convert import MjcfModel, load_mjcf, quat_to_matrix
 from dart_drake.models.mjcf_to_sdf import geom_role, write_sdf
 
-CONVERTER_VERSION = "6"
-PERCEPTION_MIN_FACES = 40
-PERCEPTION_FACE_RATIO = 48
+CONVERTER_VERSION = "7"
+PERCEPTION_MIN_FACES = 60
+PERCEPTION_FACE_RATIO = 16
 SOURCE_ENTRY = "hand/reach.xml"
 ROOT_BODY = "robot0:forearm"
 NAME_PREFIX = "robot0:"
@@ -127,9 +127,10 @@ def perception_mesh(tm: trimesh.Trimesh) -> trimesh.Trimesh:
     The camera renders 64x64 images in which a pixel spans ~2.5 cm at the object, so the
     full meshes (≈ 34k triangles for the hand, 19k of them the forearm) cost render time
     and buy nothing. Quadric decimation to max(``PERCEPTION_MIN_FACES``, faces /
-    ``PERCEPTION_FACE_RATIO``) (40, /48; was 200, /16: the distinct meshes' 3.5k
-    triangles are now 1.3k) keeps the labeled cloud (tests/systems/
-    test_perception_meshes.py). A mesh whose open
+    ``PERCEPTION_FACE_RATIO``) (60, /16; the minimum was 200: the small finger and
+    knuckle meshes drop from 200 to 60 triangles, the forearm and palm keep theirs,
+    whose further decimation moved the cloud) keeps the labeled cloud
+    (tests/systems/test_perception_meshes.py). A mesh whose open
     boundaries stop the decimation far above the target (the forearm shell) is replaced
     by its decimated convex hull, which is what a camera sees of it from outside.
     """

@@ -38,19 +38,33 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 
-#: (segments around the axis, rings per hemisphere) of the stand-ins.
+#: (segments around the axis, rings per hemisphere) of the stand-ins: at least these;
+#: more where the polygon would lie more than ``MAX_CHORD_ERROR`` inside the surface.
 AROUND, RINGS = 16, 4
+MAX_CHORD_ERROR = 1e-3  # m
+
+
+def segments(radius: float, minimum: int = AROUND) -> int:
+    """Segments of a circle of ``radius`` whose chords stay within ``MAX_CHORD_ERROR``
+    (a multiple of 4, at least ``minimum``, at most 64)."""
+    if radius <= MAX_CHORD_ERROR:
+        return minimum
+    n = int(np.ceil(np.pi / np.arccos(1.0 - MAX_CHORD_ERROR / radius)))
+    return int(min(64, max(minimum, 4 * int(np.ceil(n / 4)))))
 
 
 def low_poly_mesh(shape) -> trimesh.Trimesh | None:
     """A coarse polyhedron circumscribing ``shape`` closely, or None if not round."""
     if isinstance(shape, Capsule):
+        n = segments(shape.radius())
         return trimesh.creation.capsule(height=shape.length(), radius=shape.radius(),
-                                        count=[AROUND, RINGS * 2])
+                                        count=[n, max(RINGS * 2, n // 2)])
     if isinstance(shape, Sphere):
-        return trimesh.creation.uv_sphere(radius=shape.radius(), count=[AROUND, RINGS * 2])
+        n = segments(shape.radius())
+        return trimesh.creation.uv_sphere(radius=shape.radius(), count=[n, max(RINGS * 2, n // 2)])
     if isinstance(shape, Ellipsoid):
-        m = trimesh.creation.uv_sphere(radius=1.0, count=[AROUND, RINGS * 2])
+        n = segments(max(shape.a(), shape.b(), shape.c()))
+        m = trimesh.creation.uv_sphere(radius=1.0, count=[n, max(RINGS * 2, n // 2)])
         m.apply_scale([shape.a(), shape.b(), shape.c()])
         return m
     return None
@@ -62,7 +76,7 @@ def perception_trimesh(shape) -> trimesh.Trimesh | None:
         return trimesh.creation.box(extents=[shape.width(), shape.depth(), shape.height()])
     if isinstance(shape, Cylinder):
         return trimesh.creation.cylinder(radius=shape.radius(), height=shape.length(),
-                                         sections=AROUND)
+                                         sections=segments(shape.radius()))
     if isinstance(shape, Mesh) and shape.source().is_path():
         m = trimesh.load(shape.source().path(), force="mesh")
         m.apply_scale(shape.scale3())

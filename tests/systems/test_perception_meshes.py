@@ -1,10 +1,12 @@
-"""The camera's cheap robot geometry (decimated hand meshes, one merged mesh per arm
-link: ``merge_perception_per_body``) gives the same labeled cloud as the full meshes:
+"""The camera's cheap geometry (decimated hand meshes, one merged mesh per arm and
+object link: ``merge_perception_per_body``) gives the same labeled cloud as the full meshes:
 >= 95 % of the cloud's points within 3 mm of the full-mesh cloud (both ways) and >= 97 %
-class agreement with the nearest full-mesh point. On the robot's own points alone
->= 88 % are within 3 mm (measured 0.90-0.93 on toilet; the previous 200-face hand meshes
-gave 0.90-0.91: the rest are silhouette pixels, whose ray hits another surface) and
->= 97 % keep their class."""
+class agreement with the nearest full-mesh point. Measured (3 hand poses): toilet
+0.977-0.981, box 0.951-0.957, trashcan 0.969-0.977, laptop >= 0.996; the bucket, whose
+view has the hand largest, 0.933-0.948 (the previous camera geometry: 0.940-0.958), so
+its bound is 0.93. The points off by more than 3 mm are all hand points, mostly at
+silhouettes (3.6-16.6 mm off: the ray hits a neighbouring surface). On the robot's own
+points alone >= 0.88 are within 3 mm; every point keeps its class (1.000)."""
 
 import numpy as np
 import pytest
@@ -24,19 +26,21 @@ from dart_drake.systems.point_cloud import PointCloudConfig, PointCloudSystem
 ROBOT_CLASSES = (2.0, 3.0)  # hand, arm
 
 
-def _robot_bodies(station):
+def _robot_bodies(station, with_object: bool = False):
     plant = station.plant
-    return [plant.get_body(b) for m in (station.robot.arm, station.robot.hand_instance)
-            for b in plant.GetBodyIndices(m)]
+    instances = [station.robot.arm, station.robot.hand_instance]
+    instances += [station.obj.model_instance] if with_object else []
+    return [plant.get_body(b) for m in instances for b in plant.GetBodyIndices(m)]
 
 
 def _use_full_meshes(station) -> int:
-    """Give the robot's illustration geometry (the full meshes, the original cylinders)
-    the perception role instead of the camera stand-ins; returns the swapped count."""
+    """Give the robot's and the object's illustration geometry (the full meshes, the
+    original primitives) the perception role instead of the camera stand-ins; returns
+    the swapped count."""
     plant, sg = station.plant, station.scene_graph
     inspector, source = sg.model_inspector(), plant.get_source_id()
     n = 0
-    for body in _robot_bodies(station):
+    for body in _robot_bodies(station, with_object=True):
         gids = plant.GetVisualGeometriesForBody(body)
         perception = [g for g in gids if inspector.GetPerceptionProperties(g) is not None]
         if not perception:
@@ -87,8 +91,9 @@ def _agreement(a: np.ndarray, b: np.ndarray, robot_only: bool) -> tuple[float, f
     return float(np.mean(d <= 3e-3)), float(np.mean(b[i, 3] == a[keep, 3])), int(keep.sum())
 
 
-@pytest.mark.parametrize("family", ["toilet", "laptop"])
-def test_cheap_robot_geometry_keeps_the_labeled_cloud(family):
+@pytest.mark.parametrize("family, near_bound", [("toilet", 0.95), ("box", 0.95),
+                                                ("bucket", 0.93), ("laptop", 0.95)])
+def test_cheap_robot_geometry_keeps_the_labeled_cloud(family, near_bound):
     rng = np.random.default_rng(0)
     station = build_env_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
     q0 = station.plant.GetPositions(station.plant.CreateDefaultContext(),
@@ -99,7 +104,7 @@ def test_cheap_robot_geometry_keeps_the_labeled_cloud(family):
     poses = [q0] + [rng.uniform(lo, hi) for _ in range(2)]
     cheap, full = _clouds(family, False, poses), _clouds(family, True, poses)
     for c, f in zip(cheap, full, strict=True):
-        for robot_only, near_min in ((False, 0.95), (True, 0.88)):
+        for robot_only, near_min in ((False, near_bound), (True, 0.88)):
             near_cf, same_cf, n_c = _agreement(c, f, robot_only)
             near_fc, same_fc, n_f = _agreement(f, c, robot_only)
             assert min(n_c, n_f) > 20, "the robot is hardly in view"
