@@ -28,7 +28,9 @@ Per family:
 (``dart_drake.bench.reference_checkout``) and runs ``env_workload.py`` (the exploration
 workloads) once on this tree's library and once on COMMIT's, in subprocesses, for
 ``--rounds`` alternating rounds; per family ``speed_up`` = median over rounds of the
-reference's pooled step median / the same of the current code.
+reference's pooled step median / the same of the current code, and
+``speed_up_of_fastest_rounds`` the same with each side's fastest round (on a shared
+machine other jobs' load only slows a round down).
 
   python benchmarks/env.py [--families laptop toilet] [--steps 100] [--against 6bbb7b6]
                            [--out FILE] [--quick]
@@ -273,13 +275,16 @@ def against(commit: str, args) -> dict:
                     str(ref_path) if side == "reference" else None, args))
     per_family, speed_ups = {}, []
     for family in args.families:
-        med = {side: statistics.median(run["families"][family]["exploration_step_median_ms"]
-                                       for run in rounds[side]) for side in rounds}
+        ms = {side: [run["families"][family]["exploration_step_median_ms"]
+                     for run in rounds[side]] for side in rounds}
+        med = {side: statistics.median(ms[side]) for side in rounds}
         speed_ups.append(med["reference"] / med["current"])
         per_family[family] = {
             "current_step_median_ms": round(med["current"], 3),
             "reference_step_median_ms": round(med["reference"], 3),
             "speed_up": round(speed_ups[-1], 3),
+            # the least disturbed round of each side (load from other jobs only adds)
+            "speed_up_of_fastest_rounds": round(min(ms["reference"]) / min(ms["current"]), 3),
             "rounds_ms": {side: [run["families"][family]["exploration_step_median_ms"]
                                  for run in rounds[side]] for side in rounds},
             "steps_per_s_incl_resets": {side: [
