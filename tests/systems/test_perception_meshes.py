@@ -17,11 +17,12 @@ from scipy.spatial import cKDTree
 
 from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.diagram import env_scenario
-from dart_drake.envs.family_config import family_view
-from dart_drake.envs.station import build_env_station, set_object_pose
-from dart_drake.models.objects.poses import NOMINAL_POSE
+from dart_drake.families import get_family
+from dart_drake.models.objects.poses import nominal_pose
 from dart_drake.systems import labels
 from dart_drake.systems.point_cloud import PointCloudConfig, PointCloudSystem
+from dart_drake.systems.settable_pose import set_object_pose
+from dart_drake.systems.station import build_station
 
 ROBOT_CLASSES = (2.0, 3.0)  # hand, arm
 
@@ -57,16 +58,16 @@ def _use_full_meshes(station) -> int:
 
 
 def _clouds(family: str, full: bool, poses: list[np.ndarray]) -> list[np.ndarray]:
-    station = build_env_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
+    station = build_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
     if full:
         assert _use_full_meshes(station) > 20
-    view = family_view(family)
+    view = get_family(family).view
     pcs = PointCloudSystem.from_rgbd_sensor(station.sensor, PointCloudConfig(
         num_points=64 * 64, crop_lower=list(view.crop_lower), crop_upper=list(view.crop_upper)))
     pcs_ctx = pcs.CreateDefaultContext()
     ctx = station.diagram.CreateDefaultContext()
     plant_ctx = station.plant.GetMyMutableContextFromRoot(ctx)
-    set_object_pose(station, plant_ctx, RigidTransform(NOMINAL_POSE[family]))
+    set_object_pose(station, plant_ctx, nominal_pose(family))
     sensor_ctx = station.sensor.GetMyContextFromRoot(ctx)
     out = []
     for q in poses:
@@ -95,7 +96,7 @@ def _agreement(a: np.ndarray, b: np.ndarray, robot_only: bool) -> tuple[float, f
                                                 ("bucket", 0.93), ("laptop", 0.95)])
 def test_cheap_robot_geometry_keeps_the_labeled_cloud(family, near_bound):
     rng = np.random.default_rng(0)
-    station = build_env_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
+    station = build_station(env_scenario(EnvConfig(family=family), f"{family}/seen/000"))
     q0 = station.plant.GetPositions(station.plant.CreateDefaultContext(),
                                     station.robot.hand_instance)
     lo = np.array([j.position_lower_limit() for j in station.robot.hand.joints])
@@ -113,7 +114,7 @@ def test_cheap_robot_geometry_keeps_the_labeled_cloud(family, near_bound):
 
 
 def test_one_perception_draw_per_robot_link():
-    station = build_env_station(env_scenario(EnvConfig(family="laptop"), "laptop/seen/000"))
+    station = build_station(env_scenario(EnvConfig(family="laptop"), "laptop/seen/000"))
     inspector = station.scene_graph.model_inspector()
     for body in _robot_bodies(station):
         gids = [g for g in station.plant.GetVisualGeometriesForBody(body)
