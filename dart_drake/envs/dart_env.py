@@ -29,6 +29,20 @@ Privileged tools (the scripted oracle, probes, data capture) read and write the 
 simulation through :meth:`DartEnv.privileged` (``dart_drake.envs.privileged``).
 ``EnvConfig(perception=False)`` builds the diagram without the point cloud and
 observation (empty observation dicts): the oracle's fast backend.
+
+Step info ``functional_contact_count`` (int) and ``functional_contact_sum_B`` (3,) float64:
+how many end-effector (palm + fingers) contacts touch the object's functional part after
+the step and the sum of their positions in the robot base frame
+(``dart_drake.tasks.contacts``; the (M, 3) positions themselves: ``privileged`` tools or
+:meth:`DartEnv.functional_contacts`). Fixed shapes, so gymnasium's vector envs batch them;
+an episode's DGT for the contact planner is Σ sum / Σ count over its steps.
+
+In-diagram policy (evaluation): ``DartEnv(..., policy_factory=f)`` builds every instance's
+diagram with the LeafSystem ``f()`` connected ``observations -> policy -> actions``
+(``build_env_diagram``'s ``policy``; ``systems/policy_system.PolicySystem``). ``reset``
+is the same code (its option ``policy_seed`` sets the policy's episode seed, default the
+drawn ``episode_seed``); :meth:`DartEnv.step_policy` advances one control step with the
+diagram's own actions and returns what ``step`` returns, the action in ``info["action"]``.
 """
 
 from __future__ import annotations
@@ -76,7 +90,7 @@ class DartEnv(gym.Env):
 
     def __init__(self, config: EnvConfig | None = None, render_mode: str | None = None,
                  mpo_provider: MpoProvider | None = None, meshcat: Meshcat | None = None,
-                 **kwargs) -> None:
+                 policy_factory: Callable[[], object] | None = None, **kwargs) -> None:
         if config is None:
             config = EnvConfig(**kwargs)
         elif kwargs:
@@ -94,6 +108,7 @@ class DartEnv(gym.Env):
         self._mpo_provider: MpoProvider | None = mpo_provider
         self.current: EnvDiagram | None = None
         self._meshcat = meshcat
+        self._policy_factory = policy_factory
         self._needs_reset = True
         self._last_obs: dict | None = None
         self._episode: dict = {}
@@ -117,7 +132,8 @@ class DartEnv(gym.Env):
         if instance_id in self._cache:
             self._cache.move_to_end(instance_id)
             return self._cache[instance_id]
-        env_diagram = build_env_diagram(self.config, instance_id, self._meshcat)
+        policy = None if self._policy_factory is None else self._policy_factory()
+        env_diagram = build_env_diagram(self.config, instance_id, self._meshcat, policy)
         self._cache[instance_id] = env_diagram
         while len(self._cache) > self.config.max_cached_diagrams:
             self._cache.popitem(last=False)
@@ -170,7 +186,8 @@ class DartEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"instance_id", "object_pose", "instruction", "episode_seed"}
+        unknown = set(options) - {"instance_id", "object_pose", "instruction", "episode_seed",
+                                  "policy_seed"}
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)}")
         rng = self.np_random
@@ -188,6 +205,9 @@ class DartEnv(gym.Env):
         ed = self.diagram_for(instance_id)
         self.current = ed
         ed.reset_episode(X_WO, instruction, episode_seed)
+        if ed.policy is not None:
+            ed.policy.set_episode_seed(ed.sub_context(ed.policy),
+                                       int(options.get("policy_seed", episode_seed)))
         self._needs_reset = False
         X = ed.privileged().object_pose()
         yaw = float(np.arctan2(X.rotation().matrix()[1, 0], X.rotation().matrix()[0, 0]))
@@ -202,18 +222,44 @@ class DartEnv(gym.Env):
         return obs, info
 
     def step(self, action):
-        if self._needs_reset or self.current is None:
-            raise RuntimeError("DartEnv.step called before reset() (or after a solver "
-                               "failure ended the episode)")
+        if self._policy_factory is not None:
+            raise RuntimeError("DartEnv.step: this env's diagrams hold a policy "
+                               "(policy_factory); use step_policy()")
+        self._check_running("step")
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (ACTION_SIZE,):
             raise ValueError(f"action must have {ACTION_SIZE} entries, got shape "
                              f"{np.shape(action)}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"non-finite action {a.tolist()}")
+        return self._advance(np.clip(a, -1.0, 1.0))
+
+    def step_policy(self):
+        """One control step commanded by the in-diagram policy (``policy_factory``);
+        returns ``step``'s tuple, with ``info["action"]`` the action it applied."""
+        if self._policy_factory is None:
+            raise RuntimeError("DartEnv.step_policy needs an env built with policy_factory")
+        self._check_running("step_policy")
+        action = self.current.policy_action()
+        out = self._advance(None)
+        out[4]["action"] = action
+        return out
+
+    def functional_contacts(self) -> np.ndarray:
+        """(M, 3) end-effector contact positions on the functional part now (robot base
+        frame); the step info carries their count and sum."""
+        self._check_running("functional_contacts")
+        return self.current.functional_contacts()
+
+    def _check_running(self, name: str) -> None:
+        if self._needs_reset or self.current is None:
+            raise RuntimeError(f"DartEnv.{name} called before reset() (or after a solver "
+                               "failure ended the episode)")
+
+    def _advance(self, action):
         ed = self.current
         step = ed.steps_done() + 1
-        failure = ed.step(np.clip(a, -1.0, 1.0))
+        failure = ed.step(action)
         if failure is not None:
             self._needs_reset = True
             info = {**self._episode_info(), "failure": failure, "step": step,
@@ -262,6 +308,7 @@ class DartEnv(gym.Env):
         formula = ed.output("ltl_formula")
         task_success = bool(ed.output("task_success")[0])
         satisfied, violated = formula == TRUE, formula == FALSE
+        contacts = ed.functional_contacts()
         # A violated instruction is never a success, even if the object got there.
         success = satisfied if self.config.success_mode == "ltl" else (
             task_success and not violated)
@@ -273,6 +320,8 @@ class DartEnv(gym.Env):
                 "formula": str(formula),
                 "safety_interventions": int(ed.output("safety_interventions")[0]),
                 "safety_last_step": bool(ed.output("safety_last_step")[0]),
+                "functional_contact_count": len(contacts),
+                "functional_contact_sum_B": contacts.sum(axis=0),
                 "step": step}
 
     def _episode_info(self) -> dict:

@@ -73,6 +73,7 @@ from dart_drake.systems.scenario import Scenario, _transform
 from dart_drake.systems.settable_pose import set_object_pose
 from dart_drake.systems.station import Station, build_station
 from dart_drake.tasks import make_task
+from dart_drake.tasks.contacts import FunctionalContacts
 
 
 @functools.lru_cache(maxsize=1)
@@ -106,6 +107,8 @@ class EnvDiagram:
     observation: ObservationSystem | None
     build_seconds: float
     stateful: list = field(default_factory=list, repr=False)
+    contacts: FunctionalContacts | None = field(default=None, repr=False)
+    policy: object | None = field(default=None, repr=False)
     _ports: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -155,7 +158,8 @@ class EnvDiagram:
             self.point_cloud.set_episode_seed(self.sub_context(self.point_cloud), episode_seed)
         self.progression.set_instruction(ctx, parse(instruction))
         self.reward.reset(self.sub_context(self.reward), plant_ctx)
-        self.diagram.GetInputPort("actions").FixValue(ctx, hold_action(self))
+        if self.policy is None:
+            self.diagram.GetInputPort("actions").FixValue(ctx, hold_action(self))
         self.set_mpo(None)
         self.simulator.Initialize()
 
@@ -167,13 +171,19 @@ class EnvDiagram:
             raise ValueError(f"the MPO must be finite, got {xyz!r}")
         self.diagram.GetInputPort("mpo").FixValue(self.simulator.get_mutable_context(), value)
 
-    def step(self, action: np.ndarray) -> str | None:
-        """Hold ``action`` (26, already checked and clipped) for one control period;
+    def step(self, action: np.ndarray | None) -> str | None:
+        """Hold ``action`` (26, already checked and clipped) for one control period, or,
+        with ``action=None`` in a diagram built with a policy, let the policy act;
         returns None, or the message of a Drake solver failure (a RuntimeError of
         ``AdvanceTo`` or a non-finite plant state)."""
         k = self.steps_done()
-        self.diagram.GetInputPort("actions").FixValue(self.simulator.get_mutable_context(),
-                                                      action)
+        if (action is None) != (self.policy is not None):
+            raise ValueError("EnvDiagram.step: pass an action exactly when the diagram has "
+                             f"no policy (policy={type(self.policy).__name__}, "
+                             f"action={'None' if action is None else 'given'})")
+        if action is not None:
+            self.diagram.GetInputPort("actions").FixValue(
+                self.simulator.get_mutable_context(), action)
         try:
             self.simulator.AdvanceTo((k + 1) * CONTROL_PERIOD)
         except RuntimeError as e:
@@ -187,6 +197,21 @@ class EnvDiagram:
         st = self.station
         return Privileged(self.instance_id, st.plant, self.plant_context(), st.scene_graph,
                           st.robot, st.obj, self.task, st.scenario, st)
+
+    def functional_contacts(self) -> np.ndarray:
+        """(M, 3) positions (robot base frame) where the end-effector (palm and fingers)
+        touches the object's functional part now (``dart_drake.tasks.contacts``); the
+        contact results are the plant's cached ones (the reward already evaluates them)."""
+        if self.contacts is None:
+            return np.zeros((0, 3))
+        return self.contacts.points(self.plant_context())
+
+    def policy_action(self) -> np.ndarray:
+        """The action the in-diagram policy commands at the current control step."""
+        if self.policy is None:
+            raise RuntimeError("policy_action: this diagram was built without a policy")
+        ctx = self.sub_context(self.policy)
+        return np.array(self.policy.GetOutputPort("actions").Eval(ctx), float)
 
 
 def env_scenario(config: EnvConfig, instance_id: str) -> Scenario:
@@ -202,9 +227,19 @@ def env_scenario(config: EnvConfig, instance_id: str) -> Scenario:
 
 
 def build_env_diagram(config: EnvConfig, instance_id: str,
-                      meshcat: Meshcat | None = None) -> EnvDiagram:
+                      meshcat: Meshcat | None = None, policy=None) -> EnvDiagram:
     """Build the environment diagram of one instance (see the module docstring);
-    ``meshcat`` adds a Meshcat visualizer to the station."""
+    ``meshcat`` adds a Meshcat visualizer to the station.
+
+    ``policy``: a LeafSystem with an ``observations`` input (the observation dict), an
+    ``actions`` output (the 26 actions commanded at the current control step, direct
+    feedthrough: the command system's update at t_k reads the action of the observation
+    at t_k) and a ``held_action`` output (the action applied over the step, for the
+    reward's action terms), e.g. ``systems/policy_system.PolicySystem``: it closes the
+    loop inside the diagram (``observations -> policy -> actions``; needs
+    ``config.perception``) and the diagram exports no ``actions`` input."""
+    if policy is not None and not config.perception:
+        raise ValueError("build_env_diagram: a policy needs EnvConfig.perception=True")
     t0 = time.perf_counter()
     scenario = env_scenario(config, instance_id)
     station = build_station(scenario, meshcat)
@@ -232,14 +267,20 @@ def build_env_diagram(config: EnvConfig, instance_id: str,
         c(st.GetOutputPort("plant_state"), sink.GetInputPort("plant_state"))
         c(st.GetOutputPort("contact_results"), sink.GetInputPort("contact_results"))
     c(reward.GetOutputPort("r_env"), tl.GetInputPort("r_env"))
-    b.ExportInput(cmd.GetInputPort("actions"), "actions")
-    b.ConnectInput("actions", reward.GetInputPort("actions"))
+    if policy is None:
+        b.ExportInput(cmd.GetInputPort("actions"), "actions")
+        b.ConnectInput("actions", reward.GetInputPort("actions"))
     b.ExportInput(reward.GetInputPort("mpo"), "mpo")
     pcs = obs = None
     if config.perception:
         pcs, obs = _add_perception(b, config, station, st, prog, X_WBase)
         b.ConnectInput("mpo", obs.GetInputPort("mpo"))
         b.ExportOutput(obs.GetOutputPort("observations"), "observations")
+    if policy is not None:
+        b.AddNamedSystem("policy", policy)
+        c(obs.GetOutputPort("observations"), policy.GetInputPort("observations"))
+        c(policy.GetOutputPort("actions"), cmd.GetInputPort("actions"))
+        c(policy.GetOutputPort("held_action"), reward.GetInputPort("actions"))
     for system, port, name in (
             (tl, "reward", "reward"),
             (reward, "r_env", "r_env"), (reward, "reward_terms", "reward_terms"),
@@ -253,8 +294,11 @@ def build_env_diagram(config: EnvConfig, instance_id: str,
     diagram = b.Build()
     diagram.set_name(f"dart_env[{instance_id}]")
     simulator = Simulator(diagram)
+    contacts = (FunctionalContacts(task, X_WBase) if station.obj.functional_bodies
+                else None)
     return EnvDiagram(instance_id, diagram, simulator, station, task, cmd, pcs, prog, reward,
-                      obs, time.perf_counter() - t0, stateful=_stateful_leaves(diagram))
+                      obs, time.perf_counter() - t0, stateful=_stateful_leaves(diagram),
+                      contacts=contacts, policy=policy)
 
 
 def _add_perception(b: DiagramBuilder, config: EnvConfig, station: Station, st, prog,

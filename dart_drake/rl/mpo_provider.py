@@ -8,7 +8,7 @@ Use in a training loop (vectorised workers, ``make_rollout_workers``)::
     # per env: at its episode's first observation (reset, or the autoreset obs)
     cloud = planner.object_cloud_from_observation(first_obs, env_config.num_points)
     # per step: contacts += [FunctionalContacts(task, X_WBase).points(plant_context)]
-    # (dart_drake.rl.contacts; from the env's info once it exposes them)
+    # (dart_drake.tasks.contacts; from the env's info once it exposes them)
     # at the episode's end (same-step autoreset: final_info):
     err = planner.record_episode(instance_id, cloud, np.concatenate(contacts), success)
     metrics = planner.maybe_update()

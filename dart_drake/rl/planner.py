@@ -22,7 +22,7 @@ Learning (Eq. CP_loss): :meth:`ContactPlanner.record_episode` stores, per instan
 the outcome of the episode in a window of ``window`` episodes (sr^i is their success
 rate) and, for a successful episode with contacts, the example (object cloud of its first
 frame, DGT = mean contact position of the end-effector on the functional part,
-:mod:`dart_drake.rl.contacts`). :meth:`ContactPlanner.maybe_update` runs ``steps`` Adam
+:mod:`dart_drake.tasks.contacts`). :meth:`ContactPlanner.maybe_update` runs ``steps`` Adam
 steps once the rolling success rate of the last ``window`` episodes (all instances) is at
 least ``threshold``, on
 

@@ -1,5 +1,5 @@
 """The contact planner (dart_drake.rl.planner) and the DGT contact positions
-(dart_drake.rl.contacts): the success-weighted CP loss, predicted vs ground-truth
+(dart_drake.tasks.contacts): the success-weighted CP loss, predicted vs ground-truth
 object points on a real env frame, checkpoints, the env's MPO hook and an oracle
 episode's recorded contacts."""
 
@@ -289,7 +289,7 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
 
     from dart_drake.envs.diagram import env_scenario
     from dart_drake.oracle import run_env_episode
-    from dart_drake.rl.contacts import FunctionalContacts, dgt_point
+    from dart_drake.tasks.contacts import FunctionalContacts, dgt_point
 
     X_WBase = env_scenario(laptop_env.config, LAPTOP).robot_base.GetDeterministicValue()
     X_WB2 = RigidTransform(RollPitchYaw(0.3, -0.2, 1.0), [0.5, -0.2, 0.1])
@@ -319,6 +319,11 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
         summary = view.task.contact_summary(ctx)
         touching = bool(summary.fingers_on_functional) or summary.palm_on_functional
         agree.append(touching == (len(pts) > 0))
+        # the env's step info carries the same contacts (count and sum, base frame)
+        assert info["functional_contact_count"] == len(pts)
+        np.testing.assert_allclose(info["functional_contact_sum_B"], pts.sum(axis=0),
+                                   atol=1e-12)
+        np.testing.assert_array_equal(env.unwrapped.functional_contacts(), pts)
         per_step.append(pts)
         gaps.extend(distance_to_functional(env, pts))
 
@@ -414,7 +419,7 @@ def _contact_scene(model: str):
 def test_functional_contacts_of_point_and_hydroelastic_contacts(model):
     from pydrake.math import RigidTransform, RollPitchYaw
 
-    from dart_drake.rl.contacts import FunctionalContacts
+    from dart_drake.tasks.contacts import FunctionalContacts
 
     task, ctx, bodies = _contact_scene(model)
     # palm on the lid: one contact, between the sphere's bottom and the lid's top face
