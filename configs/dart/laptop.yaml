@@ -12,7 +12,7 @@ dart:
   diffusion_steps: 5
   variance: beta
   action_steps: 10
-planner: none          # the contact planner lands with dart_drake/rl/planner.py
+planner: none          # affordance: the contact planner (rl/planner.py; settings under contact_planner)
 env_steps: 1000000
 workers: 2
 backend: local

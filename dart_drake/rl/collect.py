@@ -52,7 +52,8 @@ class Collector:
                  stats: EpisodeStats | None = None) -> None:
         self.env, self.agent, self.buffer = env, agent, buffer
         self.stats = stats or EpisodeStats()
-        obs, _ = env.reset(seed=seed)
+        obs, infos = env.reset(seed=seed)
+        self.reset_obs, self.reset_infos = obs, infos  # the first episodes' first frame
         self.stored = agent.encoder.compact(obs)
         n = env.num_envs
         self.ep_return = np.zeros(n)
@@ -79,7 +80,8 @@ class Collector:
         return actions
 
     def finish(self, actions: np.ndarray) -> dict:
-        """Wait for the step started by :meth:`begin` and store its transitions."""
+        """Wait for the step started by :meth:`begin` and store its transitions; returns
+        {"finished": [per ended episode], "obs", "infos", "done"} (the raw batch)."""
         if hasattr(self.env, "step_wait"):
             obs, rewards, term, trunc, infos = self.env.step_wait()
         else:
@@ -110,4 +112,4 @@ class Collector:
             self.ep_return[i], self.ep_length[i] = 0.0, 0
         self.stored = stored_next
         self.env_steps += self.env.num_envs
-        return {"finished": finished}
+        return {"finished": finished, "obs": obs, "infos": infos, "done": done}

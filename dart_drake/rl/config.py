@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dart_drake.envs.config import EnvConfig
+from dart_drake.rl.planner import PlannerConfig
 
 PLANNERS = ("none", "affordance")
 DEFAULT_TRAIN_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "dart" / "laptop.yaml"
@@ -148,7 +149,9 @@ class TrainConfig:
       env: the environment of every worker (training split; evaluation swaps the split).
       encoder, dart: the learner (``encoder.vocab_size`` 0 = the env's vocabulary).
       planner: ``none`` (no MPO: the env's o_MP is zeros and r_MPR off) or ``affordance``
-        (the contact planner of ``dart_drake.rl.planner``, when present).
+        (the contact planner of ``dart_drake.rl.planner``: its first-frame MPO through the
+        workers' MPO hook, trained on the episodes' contacts, ``rl/planner_loop.py``).
+      contact_planner: the planner's settings (used with ``planner: affordance``).
       env_steps: total environment steps over all workers.
       workers, backend: rollout workers (``make_rollout_workers``).
       warmup_steps: uniform random actions before the policy acts; updates start then.
@@ -172,6 +175,7 @@ class TrainConfig:
     encoder: EncoderConfig = field(default_factory=EncoderConfig)
     dart: DartConfig = field(default_factory=DartConfig)
     planner: str = "none"
+    contact_planner: PlannerConfig = field(default_factory=PlannerConfig)
     env_steps: int = 1_000_000
     workers: int = 2
     backend: str = "local"
@@ -194,7 +198,7 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         for name, cls in (("env", EnvConfig), ("encoder", EncoderConfig),
-                          ("dart", DartConfig)):
+                          ("dart", DartConfig), ("contact_planner", PlannerConfig)):
             if isinstance(getattr(self, name), dict):
                 setattr(self, name, cls(**getattr(self, name)))
         if self.planner not in PLANNERS:

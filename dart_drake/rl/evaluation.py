@@ -49,11 +49,12 @@ def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray], instance_i
 
 def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_instance: int,
                     seed: int, instances: list[str] | None = None,
-                    max_instances: int = 0, progress=None) -> dict:
+                    max_instances: int = 0, progress=None, mpo_provider=None) -> dict:
     """Success of ``agent`` (σ = 0) on ``split``; returns {"split", "success_rate",
-    "per_instance": {id: rate}, "episodes": [...]}."""
+    "per_instance": {id: rate}, "episodes": [...]}. ``mpo_provider``: the contact
+    planner's MPO hook (``ContactPlanner.mpo_provider``), None = no MPO."""
     cfg = replace(env_config, split=split, instances=list(instances or []))
-    env = DartEnv(config=cfg)
+    env = DartEnv(config=cfg, mpo_provider=mpo_provider)
     ids = cfg.instance_ids()
     if max_instances:
         ids = ids[:max_instances]

@@ -37,6 +37,8 @@ from dart_drake.rl.collect import Collector, EpisodeStats
 from dart_drake.rl.config import TrainConfig
 from dart_drake.rl.dart import Dart
 from dart_drake.rl.evaluation import evaluate_policy
+from dart_drake.rl.planner import ContactPlanner
+from dart_drake.rl.planner_loop import PlannerTracker
 from dart_drake.systems.command import ACTION_SIZE
 
 CKPT_FORMAT = "dart_drake.rl.checkpoint/1"
@@ -129,9 +131,6 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
     state = load_run_checkpoint(ckpt_path) if resume else None
     if resume and state is None:
         raise FileNotFoundError(f"--resume: no checkpoint at {ckpt_path}")
-    if config.planner != "none":
-        raise NotImplementedError(f"planner {config.planner!r}: the contact planner "
-                                  "(dart_drake.rl.planner) is not merged yet; use none")
     agent = build_agent(config)
     (out / "config.yaml").write_text(config_yaml(config))
     commit = git_commit()
@@ -153,8 +152,19 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
     env_kwargs = {"config": config.env}
     env = make_rollout_workers(config.workers, config.backend, env_id(config.env.family),
                                env_kwargs)
+    tracker = None
+    if config.planner == "affordance":
+        tracker = PlannerTracker(ContactPlanner(config.contact_planner), env.num_envs,
+                                 config.env.num_points,
+                                 push=lambda p: env.call("set_mpo_provider", p))
+        if state is not None and state.get("planner") is not None:
+            tracker.load_state_dict(state["planner"])
+        tracker.attach()  # before the first reset: its frame gets the planner's MPO
     collector = Collector(env, agent, buffer, seed=config.seed + 7919 * env_steps,
                           stats=EpisodeStats())
+    if tracker is not None:
+        tracker.start(collector.reset_obs, collector.reset_infos)
+    planner_row: dict[str, float] = {}
     log = MetricsLog(out, resume)
     stop = {"signal": None}
 
@@ -168,6 +178,7 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                      "config": asdict(config), "commit": commit, "env_steps": env_steps,
                      "updates": updates, "debt": debt, "numpy_rng": rng.bit_generator.state,
                      "torch_rng": torch.get_rng_state(),
+                     "planner": None if tracker is None else tracker.state_dict(),
                      "buffer": buffer.state_dict() if config.save_buffer else None},
                     ckpt_path)
 
@@ -175,7 +186,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
         res = {}
         for split in ("seen", "unseen"):
             r = evaluate_policy(agent, config.env, split, config.eval_episodes_per_instance,
-                                config.eval_seed, max_instances=config.eval_max_instances)
+                                config.eval_seed, max_instances=config.eval_max_instances,
+                                mpo_provider=None if tracker is None else tracker.provider())
             (out / "eval").mkdir(exist_ok=True)
             (out / "eval" / f"{split}_{env_steps}.json").write_text(json.dumps(r, indent=1))
             res[f"eval/{split}_success_rate"] = r["success_rate"]
@@ -208,11 +220,14 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                     n_upd_window += 1
                 update_time += time.perf_counter() - t0
             try:
-                collector.finish(pending)
+                result = collector.finish(pending)
             except Exception:
                 if stop["signal"] is None:
                     raise
                 break  # Ctrl-C reached the worker processes too: keep what we have
+            if tracker is not None and tracker.observe(result["obs"], result["infos"],
+                                                       result["done"]):
+                planner_row.update(tracker.maybe_update())
             env_steps += env.num_envs
             steps_window += env.num_envs
             steps_learn += 0 if warm else env.num_envs
@@ -220,7 +235,9 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                 bar.update(env.num_envs)
             if env_steps >= next_log:
                 dt = time.perf_counter() - t_window
-                row = {**metrics, **collector.stats.metrics(),
+                if tracker is not None:
+                    planner_row.update(tracker.metrics())
+                row = {**metrics, **collector.stats.metrics(), **planner_row,
                        "time/env_sps": steps_window / max(dt, 1e-9),
                        "time/update_ms": 1000 * update_time / max(n_upd_window, 1),
                        "train/updates": float(updates)}
@@ -228,6 +245,7 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                 if bar is not None and "rollout/success_rate" in row:
                     bar.set_postfix(success=f"{row['rollout/success_rate']:.2f}")
                 next_log += config.log_every
+                planner_row = {}
                 update_time, n_upd_window, t_window, steps_window = (
                     0.0, 0, time.perf_counter(), 0)
             if next_eval is not None and env_steps >= next_eval:
@@ -266,11 +284,19 @@ def load_agent(path: str | Path, device: str = "cpu") -> tuple[Dart, TrainConfig
     return agent, config
 
 
+def load_planner(path: str | Path) -> ContactPlanner | None:
+    """The contact planner of a run checkpoint or export (None when it has none)."""
+    state = load_run_checkpoint(path).get("planner")
+    return None if state is None else ContactPlanner.from_state_dict(state["planner"])
+
+
 def export_policy(checkpoint: str | Path, out: str | Path) -> Path:
     """A small checkpoint: networks, config and commit (no optimizers, no buffer)."""
     ckpt = load_run_checkpoint(checkpoint)
     small = {k: ckpt[k] for k in ("format", "config", "commit", "env_steps", "updates")}
     small["agent"] = {"modules": ckpt["agent"]["modules"]}
+    if ckpt.get("planner") is not None:  # the planner's network (and its records)
+        small["planner"] = ckpt["planner"]
     out = Path(out)
     save_atomic(small, out)
     return out

@@ -4,6 +4,7 @@ namespaced metrics, atomic checkpoint, evaluation JSONs, --resume continues."""
 import csv
 import json
 
+import numpy as np
 import torch
 
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config, smoke_overrides
@@ -55,3 +56,29 @@ def test_exported_policy_and_evaluation_are_repeatable(tmp_path):
             for a in (full, net)]
     assert runs[0]["episodes"] == runs[1]["episodes"]
     assert runs[0]["episodes"][0]["seed"] == 5000 and runs[0]["episodes"][0]["steps"] == 4
+
+
+def test_train_with_the_contact_planner_records_episodes_and_resumes_it(tmp_path):
+    config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))
+    smoke_overrides(config)
+    config.planner, config.env_steps, config.eval_every = "affordance", 16, 0
+    config.save_buffer = True
+    config.contact_planner.use_gt_labels = True  # (the default predicts the classes)
+    summary = train(config, tmp_path, progress=False, final_eval=False)
+    episodes = int(summary["rollout/episodes"])
+    assert episodes >= 2  # horizon 6: episodes end at steps 6 and 12 at the latest
+    ckpt = torch.load(tmp_path / "checkpoints" / "last.pt", weights_only=False)
+    tracked = ckpt["planner"]
+    mpo = ckpt["buffer"]["obs"]["mpo"]  # the workers' observations carry the planner's MPO
+    assert mpo.shape == (16, 3) and np.all(np.linalg.norm(mpo, axis=1) > 0.05)
+    assert tracked["episodes"] == episodes
+    assert len(tracked["planner"]["recent"]) == episodes
+    assert sum(len(v) for v in tracked["planner"]["outcomes"].values()) == episodes
+    rows = list(csv.DictReader(open(tmp_path / "metrics.csv")))
+    assert any(r["name"] == "planner/episodes" and float(r["value"]) >= 1 for r in rows)
+    config.env_steps = 28
+    resumed = train(config, tmp_path, resume=True, progress=False, final_eval=False)
+    again = torch.load(tmp_path / "checkpoints" / "last.pt", weights_only=False)["planner"]
+    # the loaded records continue: the resumed run's episodes are added to the old ones
+    assert again["episodes"] > episodes
+    assert again["episodes"] == episodes + int(resumed["rollout/episodes"])
