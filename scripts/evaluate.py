@@ -5,6 +5,9 @@ Examples:
   python scripts/evaluate.py --checkpoint runs/laptop/checkpoints/last.pt --split both \\
       --episodes-per-instance 20 --out results/train/dart_laptop/eval.json
   python scripts/evaluate.py --checkpoint C --instances laptop/seen/000 --seed 7
+  python scripts/evaluate.py --checkpoint C --split seen --in-diagram   # PolicySystem
+  python scripts/evaluate.py --checkpoint C --instances laptop/unseen/000 \
+      --episodes-per-instance 1 --record out/dart_laptop.html            # Meshcat replay
   python scripts/evaluate.py --test      # an untrained agent, 1 instance, 1 short episode
 """
 
@@ -18,7 +21,8 @@ from pathlib import Path
 
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
 from dart_drake.rl.evaluation import evaluate_policy
-from dart_drake.rl.loop import build_agent, load_agent
+from dart_drake.rl.loop import build_agent, load_agent, load_planner
+from dart_drake.rl.replay import record_replay
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -31,18 +35,25 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=None, help="default: the config's eval_seed")
     p.add_argument("--out", default=None)
     p.add_argument("--device", choices=("cpu", "cuda"), default="cpu")
+    p.add_argument("--in-diagram", action="store_true",
+                   help="run the policy inside the env diagram (systems/policy_system.py)")
+    p.add_argument("--record", default=None, metavar="OUT.html",
+                   help="also write a Meshcat replay of the first evaluated episode")
+    p.add_argument("--record-actions", type=int, default=0, metavar="N",
+                   help="list each episode's first N actions in the JSON")
     p.add_argument("--test", action="store_true")
     args = p.parse_args(argv)
     if args.test:
         config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))
         config.env.horizon = 5
-        agent = build_agent(config)
+        agent, planner = build_agent(config), None
         args.episodes_per_instance, max_instances = 1, 1
         args.out = args.out or str(Path(tempfile.mkdtemp(prefix="dart_eval_")) / "eval.json")
     elif args.checkpoint is None:
         p.error("--checkpoint is required (or --test)")
     else:
         agent, config = load_agent(args.checkpoint, args.device)
+        planner = load_planner(args.checkpoint)
         max_instances = 0
     if args.family and args.family != config.env.family:
         config.env.family = args.family
@@ -51,14 +62,18 @@ def main(argv: list[str] | None = None) -> int:
     splits = ("seen", "unseen") if args.split == "both" else (args.split,)
     report = {"checkpoint": args.checkpoint, "family": config.env.family, "seed": seed,
               "episodes_per_instance": args.episodes_per_instance, "sigma": 0.0,
+              "in_diagram": bool(args.in_diagram), "planner": planner is not None,
               "command": " ".join(["python", "scripts/evaluate.py", *(argv or sys.argv[1:])]),
               "splits": {}}
+    provider = None if planner is None else planner.mpo_provider(config.env.num_points)
     for split in splits:
         ids = [i for i in (args.instances or []) if f"/{split}/" in i] or None
         if args.instances and ids is None:
             continue
         res = evaluate_policy(agent, config.env, split, args.episodes_per_instance, seed,
                               instances=ids, max_instances=max_instances,
+                              mpo_provider=provider, in_diagram=args.in_diagram,
+                              record_actions=args.record_actions,
                               progress=lambda e: print(
                                   f"{e['instance']} seed {e['seed']}: "
                                   f"{'success' if e['success'] else 'fail'} "
@@ -68,6 +83,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  {iid}: {rate:.2f}")
         print(f"{split}: success {res['success_rate']:.3f} over {len(res['episodes'])} "
               "episodes")
+    if args.record:
+        first = next(e for r in report["splits"].values() for e in r["episodes"])
+        report["replay"] = {"html": args.record, **record_replay(
+            agent, config.env, first, args.record, provider, args.in_diagram)}
+        print(f"wrote the Meshcat replay of {first['instance']} seed {first['seed']} "
+              f"to {args.record}")
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.out).write_text(json.dumps(report, indent=1) + "\n")

@@ -1,14 +1,27 @@
 """The trained DART policy as a Drake LeafSystem: ``observations`` -> ``actions``.
 
-The one Drake-facing module that imports torch (through the learner). A periodic
-discrete update at every control period (offset 0, so at t = k·period before the plant
-integrates over the period) reads the ``observations`` dict, samples the action of
-control step k = round(t / period) with the seed
-``action_seed(episode_seed, k)`` (``dart_drake.rl.evaluation``), and holds it in the
-discrete state the ``actions`` output reads. The episode seed is a numeric parameter of
-the context (:meth:`PolicySystem.set_episode_seed`): sampling is derived from the
-context, nothing is kept on ``self``, and the same seeds give the gym path's actions
-(``agent.select_action(obs, deterministic, seed=action_seed(s, k))``).
+The one Drake-facing module that imports torch (through the learner). It closes the loop
+inside the env diagram (``dart_drake.envs.diagram.build_env_diagram(..., policy=...)``,
+``DartEnv(policy_factory=...)``, ``scripts/evaluate.py --in-diagram``).
+
+Timing, to give the gym path's actions: the gym path reads the observation after
+``AdvanceTo(t_k)`` and commands its action over [t_k, t_{k+1}); the env's command system
+latches its ``actions`` input in its periodic update at t_k (offset 0). Inside that
+update the discrete plant has already taken its step at t_k (measured: the command sees
+a plant state one plant step newer than the observation the gym path read), so the
+policy cannot act in it. Instead a periodic discrete update at offset ``period − EPS``
+(after the plant's last update of the step and the LTL progression at ``period − h/2``)
+samples the action of the next control step k + 1 from the observation then — the plant
+state, point cloud and formula the gym path reads at t_{k+1}; only the ``t/H`` entry of
+the proprioception is EPS / H smaller — with the seed ``action_seed(episode_seed, k + 1)``
+(``dart_drake.rl.evaluation``) and holds it in the ``next`` state, the ``actions`` output
+the command latches at t_{k+1}. The action of step 0 is sampled by
+:meth:`PolicySystem.start_episode` at t = 0 (after the episode's reset, seed and MPO are
+set: ``DartEnv.reset`` calls it). A second update at offset 0 copies ``next`` into the
+``applied`` state (the ``held_action`` output, the action in force over the step: the
+reward's action input, as the gym path's reward scores the step's own action). The
+episode seed is a numeric parameter of the context (:meth:`set_episode_seed`): sampling
+derives from the context, nothing is kept on ``self``.
 """
 
 from __future__ import annotations
@@ -20,12 +33,16 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Leaf
 from dart_drake.rl.evaluation import action_seed
 from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD
 
+#: How long before the end of a control step the policy samples the next action (s).
+EPS = 1e-9  # the t/H entry then mostly rounds to the same float32
+
 
 class PolicySystem(LeafSystem):
-    """Input ``observations`` (abstract dict of ObservationSystem); output ``actions``
-    (vector, ACTION_SIZE); numeric parameter ``episode_seed`` (1); discrete state: the
-    held action. ``agent``: a :class:`dart_drake.rl.dart.Dart` (or anything with
-    ``select_action(obs, deterministic, seed)``)."""
+    """Input ``observations`` (abstract dict of ObservationSystem); outputs ``actions``
+    (the action for the current / coming control step, state ``next``) and
+    ``held_action`` (the action in force over the current step, state ``applied``);
+    numeric parameter ``episode_seed`` (1). ``agent``: a :class:`dart_drake.rl.dart.Dart`
+    (or anything with ``select_action(obs, deterministic, seed)``)."""
 
     def __init__(self, agent, deterministic: bool = True,
                  period: float = CONTROL_PERIOD) -> None:
@@ -35,10 +52,15 @@ class PolicySystem(LeafSystem):
         self._agent, self._deterministic, self._period = agent, bool(deterministic), period
         self._obs_port = self.DeclareAbstractInputPort("observations",
                                                        AbstractValue.Make(dict()))
+        if not 0 < EPS < 0.01 * period:
+            raise ValueError(f"period {period!r} too short for EPS {EPS}")
         self._seed_index = self.DeclareNumericParameter(BasicVector([0.0]))
-        self._state = self.DeclareDiscreteState(ACTION_SIZE)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareStateOutputPort("actions", self._state)
+        self._next = self.DeclareDiscreteState(ACTION_SIZE)
+        self._applied = self.DeclareDiscreteState(ACTION_SIZE)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, period - EPS, self._sample_next)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._apply)
+        self.DeclareStateOutputPort("actions", self._next)
+        self.DeclareStateOutputPort("held_action", self._applied)
 
     def set_episode_seed(self, context: Context, seed: int) -> None:
         if int(seed) != seed or not 0 <= seed < 2**53:
@@ -49,10 +71,26 @@ class PolicySystem(LeafSystem):
         return int(context.get_numeric_parameter(self._seed_index).GetAtIndex(0))
 
     def step_index(self, context: Context) -> int:
+        """The control step whose start is nearest the context time."""
         return int(round(context.get_time() / self._period))
 
-    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+    def _action(self, context: Context, step: int) -> np.ndarray:
         obs = self._obs_port.Eval(context)
-        seed = action_seed(self.episode_seed(context), self.step_index(context))
+        seed = action_seed(self.episode_seed(context), step)
         action = self._agent.select_action(obs, deterministic=self._deterministic, seed=seed)
-        discrete_state.set_value(self._state, np.asarray(action, float).reshape(ACTION_SIZE))
+        # clipped to [-1, 1] as DartEnv.step clips the gym path's actions
+        return np.clip(np.asarray(action, float).reshape(ACTION_SIZE), -1.0, 1.0)
+
+    def start_episode(self, context: Context) -> np.ndarray:
+        """Sample the action of the control step at the context time (t = 0 after a
+        reset) into ``next``; call it once the episode's seed and MPO are set."""
+        action = self._action(context, self.step_index(context))
+        context.get_mutable_discrete_state(self._next).SetFromVector(action)
+        return action
+
+    def _sample_next(self, context: Context, discrete_state: DiscreteValues) -> None:
+        discrete_state.set_value(self._next, self._action(context, self.step_index(context)))
+
+    def _apply(self, context: Context, discrete_state: DiscreteValues) -> None:
+        discrete_state.set_value(self._applied,
+                                 context.get_discrete_state(self._next).get_value())

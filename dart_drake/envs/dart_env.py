@@ -218,6 +218,8 @@ class DartEnv(gym.Env):
         info = {**self._episode_info(),
                 "initial_robot_object_contact": self.robot_object_penetration()}
         self._apply_mpo(obs, info)
+        if ed.policy is not None:  # its first action, with the episode's seed and MPO
+            ed.policy.start_episode(ed.sub_context(ed.policy))
         self._last_obs = obs
         return obs, info
 

@@ -232,12 +232,13 @@ def build_env_diagram(config: EnvConfig, instance_id: str,
     ``meshcat`` adds a Meshcat visualizer to the station.
 
     ``policy``: a LeafSystem with an ``observations`` input (the observation dict), an
-    ``actions`` output (the 26 actions commanded at the current control step, direct
-    feedthrough: the command system's update at t_k reads the action of the observation
-    at t_k) and a ``held_action`` output (the action applied over the step, for the
-    reward's action terms), e.g. ``systems/policy_system.PolicySystem``: it closes the
-    loop inside the diagram (``observations -> policy -> actions``; needs
-    ``config.perception``) and the diagram exports no ``actions`` input."""
+    ``actions`` output (the 26 actions the command system latches at the next control
+    step), a ``held_action`` output (the action in force over the current step, for the
+    reward's action terms) and ``start_episode(context)`` (samples the first action
+    after a reset), e.g. ``systems/policy_system.PolicySystem`` (its docstring has the
+    timing): it closes the loop inside the diagram (``observations -> policy ->
+    actions``; needs ``config.perception``) and the diagram exports no ``actions``
+    input."""
     if policy is not None and not config.perception:
         raise ValueError("build_env_diagram: a policy needs EnvConfig.perception=True")
     t0 = time.perf_counter()

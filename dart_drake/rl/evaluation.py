@@ -29,32 +29,60 @@ def episode_seed(seed: int, instance_index: int, episode: int) -> int:
     return int(seed) + SEED_STRIDE * int(instance_index) + int(episode)
 
 
-def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray], instance_id: str,
-                seed: int) -> dict:
-    """One episode; ``act(obs, step)`` gives the action. Returns the episode record."""
-    obs, info = env.reset(seed=seed, options={"instance_id": instance_id})
-    total, step, success, failure = 0.0, 0, False, None
+def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray] | None,
+                instance_id: str, seed: int, record_actions: int = 0) -> dict:
+    """One episode; ``act(obs, step)`` gives the action, or ``act=None``: the env's
+    diagrams hold the policy (``DartEnv(policy_factory=...)``, its episode seed ``seed``)
+    and ``step_policy`` advances. Returns the episode record (with ``actions``, the
+    first ``record_actions`` actions applied, when > 0)."""
+    options = {"instance_id": instance_id, **({} if act is not None
+                                              else {"policy_seed": int(seed)})}
+    obs, info = env.reset(seed=seed, options=options)
+    total, step, success, failure, actions = 0.0, 0, False, None, []
     while True:
-        obs, reward, term, trunc, info = env.step(act(obs, step))
+        if act is None:
+            obs, reward, term, trunc, info = env.step_policy()
+            applied = info.pop("action")
+        else:
+            applied = np.clip(np.asarray(act(obs, step), float), -1.0, 1.0)
+            obs, reward, term, trunc, info = env.step(applied)
+        if step < record_actions:
+            actions.append([float(x) for x in applied])
         total += reward
         step += 1
         success = success or bool(info.get("is_success", False))
         if term or trunc:
             failure = info.get("failure")
             break
-    return {"instance": instance_id, "seed": int(seed), "success": bool(success),
-            "steps": step, "return": float(total), "instruction": info.get("instruction"),
-            "failure": failure}
+    record = {"instance": instance_id, "seed": int(seed), "success": bool(success),
+              "steps": step, "return": float(total), "instruction": info.get("instruction"),
+              "failure": failure}
+    if record_actions:
+        record["actions"] = actions
+    return record
 
 
 def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_instance: int,
                     seed: int, instances: list[str] | None = None,
-                    max_instances: int = 0, progress=None, mpo_provider=None) -> dict:
+                    max_instances: int = 0, progress=None, mpo_provider=None,
+                    in_diagram: bool = False, record_actions: int = 0,
+                    meshcat=None) -> dict:
     """Success of ``agent`` (σ = 0) on ``split``; returns {"split", "success_rate",
     "per_instance": {id: rate}, "episodes": [...]}. ``mpo_provider``: the contact
-    planner's MPO hook (``ContactPlanner.mpo_provider``), None = no MPO."""
+    planner's MPO hook (``ContactPlanner.mpo_provider``), None = no MPO.
+    ``in_diagram``: the policy runs inside the env diagram
+    (``systems/policy_system.PolicySystem``, same seeds, same actions as the gym path).
+    ``record_actions``: keep each episode's first N actions. ``meshcat``: show the
+    episodes there (``DartEnv(meshcat=...)``)."""
     cfg = replace(env_config, split=split, instances=list(instances or []))
-    env = DartEnv(config=cfg, mpo_provider=mpo_provider)
+    factory = None
+    if in_diagram:
+        from dart_drake.systems.policy_system import PolicySystem
+
+        def factory():
+            return PolicySystem(agent, deterministic=True)
+    env = DartEnv(config=cfg, mpo_provider=mpo_provider, policy_factory=factory,
+                  meshcat=meshcat)
     ids = cfg.instance_ids()
     if max_instances:
         ids = ids[:max_instances]
@@ -68,7 +96,8 @@ def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_insta
                     return agent.select_action(obs, deterministic=True,
                                                seed=action_seed(s, step))
 
-                episodes.append({"split": split, **run_episode(env, act, iid, s)})
+                episodes.append({"split": split, **run_episode(
+                    env, None if in_diagram else act, iid, s, record_actions)})
                 if progress is not None:
                     progress(episodes[-1])
     finally:

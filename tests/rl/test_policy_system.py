@@ -34,15 +34,22 @@ def test_policy_system_matches_select_action_with_the_same_seeds(agent):
     ctx = sim.get_mutable_context()
     system.GetInputPort("observations").FixValue(ctx, obs)
     system.set_episode_seed(ctx, 1_000_000_123)
-    sim.AdvanceTo(0.5 * CONTROL_PERIOD)  # the t = 0 update has run
-    got0 = system.GetOutputPort("actions").Eval(ctx)
+    got0 = system.start_episode(ctx)  # step 0's action, at t = 0
     want0 = agent.select_action(obs, deterministic=True, seed=action_seed(1_000_000_123, 0))
     assert np.allclose(got0, want0, atol=1e-6)
+    sim.AdvanceTo(0.5 * CONTROL_PERIOD)
+    for port in ("actions", "held_action"):  # latched at t = 0 and in force over step 0
+        assert np.allclose(system.GetOutputPort(port).Eval(ctx), want0, atol=1e-6)
     obs2 = observation(rng)
     system.GetInputPort("observations").FixValue(ctx, obs2)
-    sim.AdvanceTo(2.5 * CONTROL_PERIOD)  # updates at steps 1 and 2, the last one counts
+    sim.AdvanceTo(2.5 * CONTROL_PERIOD)  # steps 1 and 2 sampled just before t_1, t_2
     want2 = agent.select_action(obs2, deterministic=True, seed=action_seed(1_000_000_123, 2))
-    assert np.allclose(system.GetOutputPort("actions").Eval(ctx), want2, atol=1e-6)
+    for port in ("actions", "held_action"):
+        assert np.allclose(system.GetOutputPort(port).Eval(ctx), want2, atol=1e-6)
     assert not np.allclose(want0, want2)
+    sim.AdvanceTo(3 * CONTROL_PERIOD)  # step 3 sampled, step 2 still in force
+    want3 = agent.select_action(obs2, deterministic=True, seed=action_seed(1_000_000_123, 3))
+    assert np.allclose(system.GetOutputPort("actions").Eval(ctx), want3, atol=1e-6)
+    assert np.allclose(system.GetOutputPort("held_action").Eval(ctx), want2, atol=1e-6)
     with pytest.raises(ValueError, match="episode seed"):
         system.set_episode_seed(ctx, -1)
