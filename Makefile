@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow lint bench install clean
+.PHONY: run train test test-slow lint bench install clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -19,6 +19,11 @@ install: $(STAMP)
 ## run: the main job on its defaults (currently: scripted station motion + Meshcat HTML replay)
 run: $(STAMP)
 	$(BIN)/python scripts/simulate.py --object toilet/seen/000 --record out/simulate.html
+
+## train: DART on Laptop with the committed config (a long run: hours; Ctrl-C checkpoints,
+## `scripts/train.py --config configs/dart/laptop.yaml --out runs/laptop --resume` continues)
+train: $(STAMP)
+	$(BIN)/python scripts/train.py --config configs/dart/laptop.yaml --out runs/laptop
 
 ## test: the default suite (everything not marked slow)
 test: $(STAMP)
