@@ -86,3 +86,22 @@ def test_record_writes_a_framed_meshcat_replay(tmp_path):
     assert any(b"/Cameras/default/rotated/<object>" in c and b"position" in c for c in cmds)
     pos, target = np.array(replay["camera_position"]), np.array(replay["camera_target"])
     assert 0.8 < np.linalg.norm(pos - target) < 4.0
+
+
+def test_in_diagram_with_the_planners_mpo_matches_the_gym_path(tiny_checkpoint):
+    from dart_drake.rl.evaluation import evaluate_policy
+    from dart_drake.rl.loop import load_agent
+    from dart_drake.rl.planner import ContactPlanner, PlannerConfig
+
+    agent, config = load_agent(tiny_checkpoint)
+    planner = ContactPlanner(PlannerConfig(use_gt_labels=True))
+    runs = [evaluate_policy(agent, config.env, "unseen", 1, 91, max_instances=1,
+                            mpo_provider=planner.mpo_provider(config.env.num_points),
+                            in_diagram=flag, record_actions=4) for flag in (False, True)]
+    (a,), (b,) = runs[0]["episodes"], runs[1]["episodes"]
+    np.testing.assert_allclose(b["actions"], a["actions"], atol=1e-6)
+    assert b["return"] == pytest.approx(a["return"], abs=1e-6)
+    # without the MPO the same policy acts differently: the planner's point reaches it
+    plain = evaluate_policy(agent, config.env, "unseen", 1, 91, max_instances=1,
+                            in_diagram=True, record_actions=4)["episodes"][0]
+    assert not np.allclose(plain["actions"], a["actions"], atol=1e-4)
