@@ -275,7 +275,10 @@ def against(commit: str, args) -> dict:
                 rounds[side].append(_workload_subprocess(
                     str(ref_path) if side == "reference" else None, args))
     per_family, speed_ups = {}, []
-    for family in args.families:
+    # families both libraries have (a reference commit may predate a family)
+    common = [f for f in args.families
+              if all(f in run["families"] for side in rounds for run in rounds[side])]
+    for family in common:
         ms = {side: [run["families"][family]["exploration_step_median_ms"]
                      for run in rounds[side]] for side in rounds}
         med = {side: statistics.median(ms[side]) for side in rounds}
@@ -295,6 +298,7 @@ def against(commit: str, args) -> dict:
     return {"reference_commit": rev, "rounds": args.rounds,
             "imported_from": {side: rounds[side][0]["dart_drake_file"] for side in rounds},
             "families": per_family,
+            "not_compared": [f for f in args.families if f not in common],
             "speed_up_median_over_families": round(statistics.median(speed_ups), 3),
             "speed_up_min": round(min(speed_ups), 3)}
 

@@ -94,9 +94,15 @@ def measure(families: list[str], workloads: list[str], steps: int, horizon: int)
     """Per family: each workload's summary and the pooled exploration step median."""
     import dart_drake
 
-    out = {"dart_drake_file": dart_drake.__file__, "families": {}}
+    out = {"dart_drake_file": dart_drake.__file__, "families": {}, "unknown_families": []}
     for family in families:
-        env = make_env(family, horizon)
+        try:
+            env = make_env(family, horizon)
+        except ValueError as e:  # a family this library (e.g. an older commit) lacks
+            if repr(family) not in str(e):
+                raise
+            out["unknown_families"].append(family)
+            continue
         t = time.perf_counter()
         env.reset(seed=0)
         build_s = time.perf_counter() - t
