@@ -27,21 +27,27 @@ from dart_drake.rl.replay import record_replay
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--checkpoint", default=None)
+    p.add_argument("--checkpoint", default=None,
+                   help="a checkpoint or exported policy (.pt) written by train.py")
     p.add_argument("--family", default=None, help="default: the checkpoint's family")
-    p.add_argument("--split", choices=("seen", "unseen", "both"), default="both")
-    p.add_argument("--instances", nargs="*", default=None)
-    p.add_argument("--episodes-per-instance", type=int, default=20)
+    p.add_argument("--split", choices=("seen", "unseen", "both"), default="both",
+                   help="instance split(s) to evaluate (default both)")
+    p.add_argument("--instances", nargs="*", default=None,
+                   help="evaluate exactly these instance ids instead of the split(s)")
+    p.add_argument("--episodes-per-instance", type=int, default=20,
+                   help="episodes per instance (default 20, the paper's protocol)")
     p.add_argument("--seed", type=int, default=None, help="default: the config's eval_seed")
-    p.add_argument("--out", default=None)
-    p.add_argument("--device", choices=("cpu", "cuda"), default="cpu")
+    p.add_argument("--out", default=None,
+                   help="evaluation JSON listing every episode (instance, seed, success, steps)")
+    p.add_argument("--device", choices=("cpu", "cuda"), default="cpu", help="torch device")
     p.add_argument("--in-diagram", action="store_true",
                    help="run the policy inside the env diagram (systems/policy_system.py)")
     p.add_argument("--record", default=None, metavar="OUT.html",
                    help="also write a Meshcat replay of the first evaluated episode")
     p.add_argument("--record-actions", type=int, default=0, metavar="N",
                    help="list each episode's first N actions in the JSON")
-    p.add_argument("--test", action="store_true")
+    p.add_argument("--test", action="store_true",
+                   help="smoke run: an untrained agent, one instance, one short episode")
     args = p.parse_args(argv)
     if args.test:
         config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))

@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     import matplotlib.pyplot as plt
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--run", required=True)
+    p.add_argument("--run", required=True, help="run directory holding metrics.csv")
     p.add_argument("--out", default=None, help="default RUN/curve.png")
     args = p.parse_args(argv)
     run = Path(args.run)

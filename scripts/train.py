@@ -21,15 +21,21 @@ from dart_drake.rl.loop import train
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--config", default=str(DEFAULT_TRAIN_CONFIG))
+    p.add_argument("--config", default=str(DEFAULT_TRAIN_CONFIG),
+                   help="TrainConfig YAML (default: configs/dart/laptop.yaml)")
     p.add_argument("--out", default=None, help="run directory (default runs/<config name>)")
-    p.add_argument("--steps", type=int, default=None, help="override env_steps")
-    p.add_argument("--workers", type=int, default=None)
-    p.add_argument("--backend", choices=("local", "ray"), default=None)
-    p.add_argument("--device", choices=("cpu", "cuda"), default=None)
+    p.add_argument("--steps", type=int, default=None,
+                   help="total env steps (overrides the config's env_steps)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="rollout worker processes (overrides the config's workers)")
+    p.add_argument("--backend", choices=("local", "ray"), default=None,
+                   help="rollout workers as local processes or Ray actors (overrides the config)")
+    p.add_argument("--device", choices=("cpu", "cuda"), default=None,
+                   help="torch device of the learner (overrides the config)")
     p.add_argument("--resume", action="store_true", help="continue OUT/checkpoints/last.pt")
-    p.add_argument("--test", action="store_true", help="smoke run (seconds)")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--test", action="store_true",
+                   help="smoke run: a tiny budget into a temporary directory (seconds)")
+    p.add_argument("--no-progress", action="store_true", help="no tqdm bar (for logs)")
     args = p.parse_args(argv)
     config = load_train_config(filename=args.config)
     if args.test:
