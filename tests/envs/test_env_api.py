@@ -90,10 +90,14 @@ def test_observation_content(env):
     assert abs(v[1] - 0.3) < 0.1 and np.linalg.norm(v - dp) < 0.1, (v, dp)
 
 
-def test_gymnasium_and_sb3_checkers(env):
+@pytest.mark.parametrize("env_id, instance", [("dart_drake/Laptop-v0", ONE[0]),
+                                              ("dart_drake/Drawer-v0", "drawer/seen/001")])
+def test_gymnasium_and_sb3_checkers(env_id, instance):
+    """Every env passes both checkers (the drawer: the one prismatic family)."""
     from gymnasium.utils.env_checker import check_env
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+    env = gym.make(env_id, instances=[instance]).unwrapped
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env)
@@ -104,6 +108,7 @@ def test_gymnasium_and_sb3_checkers(env):
     messages = [str(w.message) for w in caught]
     # the only remark: a (N, 4) point cloud wants a custom (PointNet) feature extractor
     assert all("point_cloud has an unconventional shape" in m for m in messages), messages
+    env.close()
 
 
 def _equal_obs(a: dict, b: dict) -> bool:

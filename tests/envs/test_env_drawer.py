@@ -2,7 +2,6 @@
 scripted oracle pulling a drawer open through the env (success from the env's own
 outputs)."""
 
-import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -18,21 +17,6 @@ def env():
     assert isinstance(e, DartEnv)
     yield e
     e.close()
-
-
-def test_gymnasium_and_sb3_checkers(env):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env)
-    assert [str(w.message) for w in caught] == []
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        sb3_check_env(env, warn=True)
-    messages = [str(w.message) for w in caught]
-    assert all("point_cloud has an unconventional shape" in m for m in messages), messages
 
 
 def test_reset_labels_the_drawer_and_its_propositions(env):
