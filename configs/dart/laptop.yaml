@@ -12,19 +12,19 @@ dart:
   diffusion_steps: 5
   variance: beta
   action_steps: 10
-planner: none          # affordance: the contact planner (rl/planner.py; settings under contact_planner)
+planner: affordance    # the paper's contact planner (rl/planner.py; settings: contact_planner defaults)
 env_steps: 1000000
 workers: 2
 backend: local
 warmup_steps: 10000
-utd: 0.03125
+utd: 0.0625
 batch_size: 256
 buffer_capacity: 1000000
 # periodic evaluation in the learner's process (workers wait): 17 instances x 1 episode
 # x <= 250 steps each time; the final 20-per-instance evaluation is scripts/evaluate.py
-eval_every: 200000
+eval_every: 100000
 eval_episodes_per_instance: 1
-checkpoint_every: 50000
+checkpoint_every: 20000
 log_every: 2000
 seed: 0
 reason: >-
