@@ -8,6 +8,7 @@ Examples:
   python scripts/evaluate.py --checkpoint C --split seen --in-diagram   # PolicySystem
   python scripts/evaluate.py --checkpoint C --instances laptop/unseen/000 \
       --episodes-per-instance 1 --record out/dart_laptop.html            # Meshcat replay
+  python scripts/evaluate.py --checkpoint C --workers 2   # instances over 2 processes
   python scripts/evaluate.py --test      # an untrained agent, 1 instance, 1 short episode
 """
 
@@ -17,11 +18,15 @@ import argparse
 import json
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
+from tqdm import tqdm
+
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
-from dart_drake.rl.evaluation import evaluate_policy
-from dart_drake.rl.loop import build_agent, load_agent, load_planner
+from dart_drake.rl.evaluation import evaluate_policy, success_table
+from dart_drake.rl.loop import load_agent, load_planner, save_untrained
+from dart_drake.rl.parallel_eval import evaluate_parallel
 from dart_drake.rl.replay import record_replay
 
 
@@ -34,8 +39,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="instance split(s) to evaluate (default both)")
     p.add_argument("--instances", nargs="*", default=None,
                    help="evaluate exactly these instance ids instead of the split(s)")
-    p.add_argument("--episodes-per-instance", type=int, default=20,
-                   help="episodes per instance (default 20, the paper's protocol)")
+    p.add_argument("--episodes-per-instance", type=int, default=None,
+                   help="episodes per instance (default 20, the paper's protocol; 1 with "
+                        "--test)")
     p.add_argument("--seed", type=int, default=None, help="default: the config's eval_seed")
     p.add_argument("--out", default=None,
                    help="evaluation JSON listing every episode (instance, seed, success, steps)")
@@ -46,21 +52,34 @@ def main(argv: list[str] | None = None) -> int:
                    help="also write a Meshcat replay of the first evaluated episode")
     p.add_argument("--record-actions", type=int, default=0, metavar="N",
                    help="list each episode's first N actions in the JSON")
+    p.add_argument("--workers", type=int, default=1,
+                   help="evaluate the instances in N processes (same seeds, same records; "
+                        "default 1: in this process)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no tqdm bar; print one line per episode instead (for logs)")
     p.add_argument("--test", action="store_true",
                    help="smoke run: an untrained agent, one instance, one short episode")
     args = p.parse_args(argv)
+    if args.episodes_per_instance is None:
+        args.episodes_per_instance = 1 if args.test else 20
+    if args.episodes_per_instance < 1:
+        p.error(f"--episodes-per-instance must be >= 1, got {args.episodes_per_instance}")
+    if args.workers < 1:
+        p.error(f"--workers must be >= 1, got {args.workers}")
     if args.test:
         config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))
         config.env.horizon = 5
-        agent, planner = build_agent(config), None
-        args.episodes_per_instance, max_instances = 1, 1
-        args.out = args.out or str(Path(tempfile.mkdtemp(prefix="dart_eval_")) / "eval.json")
+        tmp = Path(tempfile.mkdtemp(prefix="dart_eval_"))
+        args.out = args.out or str(tmp / "eval.json")
+        args.checkpoint = str(save_untrained(config, tmp / "untrained.pt"))
+        args.instances = args.instances or [
+            replace(config.env, split=s, instances=[]).instance_ids()[0]
+            for s in ("seen", "unseen")]
     elif args.checkpoint is None:
         p.error("--checkpoint is required (or --test)")
-    else:
-        agent, config = load_agent(args.checkpoint, args.device)
-        planner = load_planner(args.checkpoint)
-        max_instances = 0
+    agent, config_ck = load_agent(args.checkpoint, args.device)
+    config = config if args.test else config_ck
+    planner = load_planner(args.checkpoint)
     if args.family and args.family != config.env.family:
         config.env.family = args.family
         config.env.__post_init__()
@@ -72,23 +91,41 @@ def main(argv: list[str] | None = None) -> int:
               "command": " ".join(["python", "scripts/evaluate.py", *(argv or sys.argv[1:])]),
               "splits": {}}
     provider = None if planner is None else planner.mpo_provider(config.env.num_points)
+    chosen = {}
     for split in splits:
-        ids = [i for i in (args.instances or []) if f"/{split}/" in i] or None
-        if args.instances and ids is None:
+        ids = [i for i in (args.instances or []) if f"/{split}/" in i]
+        if args.instances and not ids:
             continue
-        res = evaluate_policy(agent, config.env, split, args.episodes_per_instance, seed,
-                              instances=ids, max_instances=max_instances,
-                              mpo_provider=provider, in_diagram=args.in_diagram,
-                              record_actions=args.record_actions,
-                              progress=lambda e: print(
-                                  f"{e['instance']} seed {e['seed']}: "
-                                  f"{'success' if e['success'] else 'fail'} "
-                                  f"({e['steps']} steps)", flush=True))
-        report["splits"][split] = res
-        for iid, rate in res["per_instance"].items():
-            print(f"  {iid}: {rate:.2f}")
-        print(f"{split}: success {res['success_rate']:.3f} over {len(res['episodes'])} "
-              "episodes")
+        chosen[split] = ids or replace(config.env, split=split, instances=[]).instance_ids()
+    total = args.episodes_per_instance * sum(len(v) for v in chosen.values())
+    bar = None if args.no_progress else tqdm(total=total, unit="episode")
+    wins = [0]
+
+    def progress(episodes: list[dict]) -> None:
+        for e in episodes:
+            wins[0] += e["success"]
+            line = (f"{e['instance']} seed {e['seed']}: "
+                    f"{'success' if e['success'] else 'fail'} ({e['steps']} steps)")
+            if bar is None:
+                print(line, flush=True)
+            else:
+                bar.update(1)
+                bar.set_postfix(success=f"{wins[0]}/{bar.n}")
+    if args.workers > 1:
+        results = evaluate_parallel(args.checkpoint, config.env, chosen,
+                                    args.episodes_per_instance, seed, args.workers,
+                                    args.device, args.in_diagram, args.record_actions,
+                                    progress)
+    else:
+        results = {split: evaluate_policy(
+            agent, config.env, split, args.episodes_per_instance, seed, instances=ids,
+            mpo_provider=provider, in_diagram=args.in_diagram,
+            record_actions=args.record_actions, progress=lambda e: progress([e]))
+            for split, ids in chosen.items()}
+    if bar is not None:
+        bar.close()
+    report["splits"] = results
+    print(success_table(results))
     if args.record:
         first = next(e for r in report["splits"].values() for e in r["episodes"])
         report["replay"] = {"html": args.record, **record_replay(

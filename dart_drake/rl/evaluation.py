@@ -9,6 +9,7 @@ at ``TrainConfig.eval_seed`` (10⁹ by default): the two sets are disjoint.
 
 from __future__ import annotations
 
+import zlib
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -27,6 +28,16 @@ def action_seed(episode_seed: int, step: int) -> int:
 
 def episode_seed(seed: int, instance_index: int, episode: int) -> int:
     return int(seed) + SEED_STRIDE * int(instance_index) + int(episode)
+
+
+def seed_index(env_config: EnvConfig, split: str, instance_id: str) -> int:
+    """The index that seeds an instance's episodes: its position in the whole split
+    (so an instance's seeds do not depend on which others are evaluated with it); an
+    id outside the split's generated list (e.g. a URDF) gets a stable index past it."""
+    ids = replace(env_config, split=split, instances=[]).instance_ids()
+    if instance_id in ids:
+        return ids.index(instance_id)
+    return len(ids) + zlib.crc32(instance_id.encode()) % 100_000
 
 
 def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray] | None,
@@ -88,7 +99,8 @@ def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_insta
         ids = ids[:max_instances]
     episodes = []
     try:
-        for i, iid in enumerate(ids):
+        for iid in ids:
+            i = seed_index(env_config, split, iid)
             for k in range(episodes_per_instance):
                 s = episode_seed(seed, i, k)
 
@@ -106,3 +118,27 @@ def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_insta
            for iid in ids}
     return {"split": split, "success_rate": float(np.mean([e["success"] for e in episodes]))
             if episodes else 0.0, "per_instance": per, "episodes": episodes}
+
+
+def success_table(splits: dict[str, dict], max_rows: int = 60) -> str:
+    """A plain-text table of an evaluation (``{split: evaluate_policy(...)}``): one row
+    per episode (instance, seed, success, steps, return) when there are at most
+    ``max_rows`` episodes, else one row per instance; then one line per split."""
+    episodes = [e for r in splits.values() for e in r["episodes"]]
+    lines = []
+    if len(episodes) <= max_rows:
+        lines.append(f"{'instance':<22}{'seed':>12}  {'success':<8}{'steps':>6}{'return':>9}")
+        lines += [f"{e['instance']:<22}{e['seed']:>12}  {'yes' if e['success'] else 'no':<8}"
+                  f"{e['steps']:>6}{e['return']:>9.2f}" for e in episodes]
+    else:
+        lines.append(f"{'instance':<22}{'episodes':>9}{'success':>9}  seeds")
+        for r in splits.values():
+            for iid, rate in r["per_instance"].items():
+                seeds = [e["seed"] for e in r["episodes"] if e["instance"] == iid]
+                lines.append(f"{iid:<22}{len(seeds):>9}{rate:>9.2f}  "
+                             f"{min(seeds)}..{max(seeds)}")
+    for split, r in splits.items():
+        wins = sum(e["success"] for e in r["episodes"])
+        lines.append(f"{split}: {wins}/{len(r['episodes'])} successful "
+                     f"(rate {r['success_rate']:.3f})")
+    return "\n".join(lines)

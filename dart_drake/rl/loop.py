@@ -290,6 +290,17 @@ def load_planner(path: str | Path) -> ContactPlanner | None:
     return None if state is None else ContactPlanner.from_state_dict(state["planner"])
 
 
+def save_untrained(config: TrainConfig, out: str | Path) -> Path:
+    """A networks-only checkpoint of a freshly built (untrained) agent, in the format of
+    :func:`export_policy` (for smoke runs of the tools that load checkpoints)."""
+    agent = build_agent(config)
+    out = Path(out)
+    save_atomic({"format": CKPT_FORMAT, "config": asdict(config), "commit": git_commit(),
+                 "env_steps": 0, "updates": 0,
+                 "agent": {"modules": agent.state_dict()["modules"]}}, out)
+    return out
+
+
 def export_policy(checkpoint: str | Path, out: str | Path) -> Path:
     """A small checkpoint: networks, config and commit (no optimizers, no buffer)."""
     ckpt = load_run_checkpoint(checkpoint)

@@ -20,7 +20,12 @@ def test_evaluate_cli_smoke(tmp_path):
         (ep,) = r["episodes"]
         assert ep["seed"] == 123 and ep["steps"] == 5 and f"/{split}/" in ep["instance"]
         assert r["per_instance"] == {ep["instance"]: float(ep["success"])}
-    assert "seen: success" in res.stdout and "unseen: success" in res.stdout
+    lines = res.stdout.splitlines()
+    for split, r in report["splits"].items():  # the success table: a row per episode
+        (ep,) = r["episodes"]
+        row = next(x.split() for x in lines if x.startswith(ep["instance"]))
+        assert row[:4] == [ep["instance"], "123", "yes" if ep["success"] else "no", "5"]
+        assert f"{split}: {int(ep['success'])}/1 successful" in res.stdout
 
 
 def test_plot_training_reads_the_metrics_csv(tmp_path):
@@ -33,3 +38,23 @@ def test_plot_training_reads_the_metrics_csv(tmp_path):
                          timeout=300)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "curve.png").stat().st_size > 1000
+
+
+def test_evaluate_workers_give_the_serial_records(tmp_path):
+    """--workers 2 spreads the instances over processes: same seeds, same episodes."""
+    ids = ["laptop/seen/001", "laptop/unseen/002"]
+    reports = []
+    for workers in (1, 2):
+        out = tmp_path / f"eval{workers}.json"
+        res = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"),
+                              "--test", "--out", str(out), "--workers", str(workers),
+                              "--episodes-per-instance", "2", "--instances", *ids],
+                             capture_output=True, text=True, timeout=600, cwd=ROOT)
+        assert res.returncode == 0, res.stderr
+        reports.append(json.loads(out.read_text()))
+    serial, parallel = reports
+    for split in ("seen", "unseen"):
+        assert serial["splits"][split]["episodes"] == parallel["splits"][split]["episodes"]
+    (ep, _) = serial["splits"]["unseen"]["episodes"]
+    # the seed index is the instance's position in its whole split, not in --instances
+    assert ep["instance"] == "laptop/unseen/002" and ep["seed"] == 1_000_002_000
