@@ -58,3 +58,19 @@ def test_evaluate_workers_give_the_serial_records(tmp_path):
     (ep, _) = serial["splits"]["unseen"]["episodes"]
     # the seed index is the instance's position in its whole split, not in --instances
     assert ep["instance"] == "laptop/unseen/002" and ep["seed"] == 1_000_002_000
+
+
+def test_export_policy_cli_writes_a_loadable_networks_only_file(tmp_path):
+    out = tmp_path / "policy.pt"
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "export_policy.py"),
+                          "--test", "--out", str(out)], capture_output=True, text=True,
+                         timeout=300, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    import torch
+
+    small = torch.load(out, map_location="cpu", weights_only=False)
+    assert set(small["agent"]) == {"modules"} and "buffer" not in small
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "export_policy.py"),
+                          "--checkpoint", str(tmp_path / "missing.pt"), "--out", str(out)],
+                         capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert bad.returncode == 2 and "missing.pt" in bad.stderr
