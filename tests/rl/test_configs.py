@@ -1,0 +1,29 @@
+"""Every committed training config loads and trains the paper's DART: its reward is r_env
++ r_MPR + the TL-MDP bonus (Sec. III-C) and the affordance contact planner gives the MPO
+(Sec. III-D). The env's own default reward (DexArt's dense terms alone) would silently
+train something else."""
+
+from pathlib import Path
+
+import pytest
+
+from dart_drake.families import family_names
+from dart_drake.rl.config import load_train_config
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIGS = sorted((ROOT / "configs").rglob("*.yaml"))
+
+
+def test_there_are_configs():
+    assert (ROOT / "configs" / "dart" / "laptop.yaml") in CONFIGS
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_config_trains_dart_with_its_reward_and_planner(path):
+    config = load_train_config(filename=str(path))
+    assert config.env.family in family_names()
+    assert config.env.reward.mpr_weight > 0, f"{path}: r_MPR is off"
+    assert config.env.reward.ltl_reward, f"{path}: the TL-MDP bonus is off"
+    assert config.planner == "affordance", f"{path}: no contact planner"
+    assert config.env.split == "seen", f"{path}: trains on {config.env.split}"
+    assert config.reason.strip(), f"{path}: no reason for its settings"
