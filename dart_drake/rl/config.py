@@ -140,6 +140,65 @@ class DartConfig:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
 
 
+CRITIC_WARM_STARTS = ("mc", "none")
+
+
+@dataclass
+class BootstrapConfig:
+    """Oracle-bootstrapped DART (``dart_bootstrap``; ``rl/bootstrap.py``, docs/rl.md).
+    Off by default: the paper-faithful DART learns without demonstrations.
+
+    Fields:
+      enabled: run the bootstrap phases before Algorithm 1 and mix the demos into its
+        batches. Every result of such a run used privileged (oracle) demonstrations.
+      demos: the directory ``scripts/collect_demos.py`` wrote (manifest.json + shards).
+      bc_updates, bc_batch_size: behaviour cloning: denoising-loss (Eq. 10) steps of the
+        actor and the LTL encoder on the demos' actions.
+      critic_warm_start: ``mc``: regress both critics on the demos' discounted
+        Monte-Carlo returns (rl/bootstrap.py says why not TD); ``none``.
+      critic_updates: steps of the critic warm start.
+      planner_rounds: ``ContactPlanner.update`` calls (``contact_planner.steps`` Adam
+        steps each) on the demos' DGT with sr = 1 (with ``planner: affordance``).
+      demo_share: fraction of every online batch drawn from the demos.
+      improve_demo_actions: False (default): action improvement never rewrites the
+        oracle's actions (the denoiser keeps fitting them); True treats them as online
+        data (improved in the batch, still not written back to the demo set).
+      eval_after_bc: evaluate (seen and unseen, the config's eval settings) right after
+        the bootstrap phases, before any online step: what BC alone achieves.
+      log_every: bootstrap updates between ``bootstrap/...`` metric rows.
+    """
+
+    enabled: bool = False
+    demos: str = ""
+    bc_updates: int = 2000
+    bc_batch_size: int = 256
+    critic_warm_start: str = "mc"
+    critic_updates: int = 500
+    planner_rounds: int = 5
+    demo_share: float = 0.25
+    improve_demo_actions: bool = False
+    eval_after_bc: bool = True
+    log_every: int = 100
+
+    def __post_init__(self) -> None:
+        if self.enabled and not self.demos:
+            raise ValueError("bootstrap.enabled needs bootstrap.demos (a collect_demos.py "
+                             "output directory)")
+        for name in ("bc_updates", "critic_updates", "planner_rounds"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"bootstrap.{name} must be an int >= 0, got {v!r}")
+        for name in ("bc_batch_size", "log_every"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"bootstrap.{name} must be a positive int, got {v!r}")
+        if self.critic_warm_start not in CRITIC_WARM_STARTS:
+            raise ValueError(f"bootstrap.critic_warm_start must be one of "
+                             f"{list(CRITIC_WARM_STARTS)}, got {self.critic_warm_start!r}")
+        if not 0.0 <= self.demo_share < 1.0:
+            raise ValueError(f"bootstrap.demo_share must be in [0, 1), got "
+                             f"{self.demo_share!r}")
+
 
 @dataclass
 class TrainConfig:
@@ -168,6 +227,7 @@ class TrainConfig:
       seed: training seed (workers get seed + i, the learner's generator dart.seed).
       device: ``cpu`` or ``cuda``.
       torch_threads: intra-op threads of the learner (1: the workers need the cores).
+      bootstrap: oracle-bootstrapped DART (``BootstrapConfig``; off by default).
       reason: free text: why these utd / batch / action_steps (from benchmarks/learner.py).
     """
 
@@ -194,11 +254,13 @@ class TrainConfig:
     seed: int = 0
     device: str = "cpu"
     torch_threads: int = 1
+    bootstrap: BootstrapConfig = field(default_factory=BootstrapConfig)
     reason: str = ""
 
     def __post_init__(self) -> None:
         for name, cls in (("env", EnvConfig), ("encoder", EncoderConfig),
-                          ("dart", DartConfig), ("contact_planner", PlannerConfig)):
+                          ("dart", DartConfig), ("contact_planner", PlannerConfig),
+                          ("bootstrap", BootstrapConfig)):
             if isinstance(getattr(self, name), dict):
                 setattr(self, name, cls(**getattr(self, name)))
         if self.planner not in PLANNERS:
@@ -240,3 +302,6 @@ def smoke_overrides(config: TrainConfig) -> None:
     config.checkpoint_every, config.log_every = 8, 8
     config.env.horizon = 6
     config.dart.action_steps = 2
+    b = config.bootstrap
+    b.bc_updates, b.critic_updates = min(b.bc_updates, 4), min(b.critic_updates, 4)
+    b.planner_rounds, b.bc_batch_size, b.log_every = min(b.planner_rounds, 1), 8, 2

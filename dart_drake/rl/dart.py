@@ -120,7 +120,9 @@ class Dart:
     def update(self, batch: dict) -> dict[str, float]:
         """One update on a replay batch (``ReplayBuffer.sample``'s dict). Puts the
         improved actions in ``batch["improved_actions"]`` (numpy) for the write-back;
-        returns the metrics (``train/...``)."""
+        returns the metrics (``train/...``). An optional ``batch["keep_actions"]`` (B,)
+        bool marks rows whose policy actions are not improved (the denoiser fits them
+        as stored: the oracle's demonstrations of ``rl/bootstrap.py``)."""
         c, dev, gen = self.config, self.device_, self.generator
         self.nets.train()
         obs_t = to_tensors(batch["obs"], dev)
@@ -149,6 +151,10 @@ class Dart:
                 q_before = self.critic.q_min(o.detach(), pol)
             improved = improve_actions(self.critic.q_min, o, pol, c.action_lr,
                                        c.action_steps, c.action_grad_ratio * self.act_dim)
+            keep = batch.get("keep_actions")
+            if keep is not None:  # rows whose stored actions stay (bootstrap demos)
+                keep_t = torch.as_tensor(np.asarray(keep, bool), device=dev)[:, None]
+                improved = torch.where(keep_t, pol, improved)
             with torch.no_grad():
                 q_after = self.critic.q_min(o.detach(), improved)
         finally:

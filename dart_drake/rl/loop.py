@@ -32,6 +32,7 @@ import torch
 from dart_drake.envs import env_id
 from dart_drake.envs.diagram import ltl_vocabulary
 from dart_drake.envs.rollout import make_rollout_workers
+from dart_drake.rl import bootstrap as boot
 from dart_drake.rl.buffer import ReplayBuffer
 from dart_drake.rl.collect import Collector, EpisodeStats
 from dart_drake.rl.config import TrainConfig
@@ -149,13 +150,32 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
         env_steps, updates, debt = state["env_steps"], state["updates"], state["debt"]
         if state.get("buffer") is not None:
             buffer.load_state_dict(state["buffer"])
+    planner = ContactPlanner(config.contact_planner) if config.planner == "affordance" \
+        else None
+    log = MetricsLog(out, resume)
+    demos, boot_state = None, None if state is None else state.get("bootstrap")
+    fresh_boot = False
+    if config.bootstrap.enabled:  # dart_bootstrap (rl/bootstrap.py): privileged demos
+        from dart_drake.rl.demos import demo_settings
+
+        demos, manifest = boot.load_demos(config.bootstrap.demos, specs, ACTION_SIZE,
+                                          config.dart.gamma, demo_settings(config))
+        print(f"demos: {len(demos)} transitions, {len(demos.episodes)} episodes "
+              f"(privileged oracle) from {config.bootstrap.demos}", flush=True)
+        if boot_state is None:  # a resumed run finds the phases done: no second BC
+            t_boot = time.perf_counter()
+            boot_state = boot.bootstrap_phases(
+                agent, demos, manifest, config, out, rng, planner,
+                lambda m: log.write(0, time.perf_counter() - t_boot, m))
+            fresh_boot = True
+        else:
+            boot.load_demo_mpo(demos, boot_state.get("demo_mpo"))
     env_kwargs = {"config": config.env}
     env = make_rollout_workers(config.workers, config.backend, env_id(config.env.family),
                                env_kwargs)
     tracker = None
-    if config.planner == "affordance":
-        tracker = PlannerTracker(ContactPlanner(config.contact_planner), env.num_envs,
-                                 config.env.num_points,
+    if planner is not None:
+        tracker = PlannerTracker(planner, env.num_envs, config.env.num_points,
                                  push=lambda p: env.call("set_mpo_provider", p))
         if state is not None and state.get("planner") is not None:
             tracker.load_state_dict(state["planner"])
@@ -165,7 +185,6 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
     if tracker is not None:
         tracker.start(collector.reset_obs, collector.reset_infos)
     planner_row: dict[str, float] = {}
-    log = MetricsLog(out, resume)
     stop = {"signal": None}
 
     def on_signal(signum, frame):
@@ -179,6 +198,7 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                      "updates": updates, "debt": debt, "numpy_rng": rng.bit_generator.state,
                      "torch_rng": torch.get_rng_state(),
                      "planner": None if tracker is None else tracker.state_dict(),
+                     "bootstrap": boot_state,
                      "buffer": buffer.state_dict() if config.save_buffer else None},
                     ckpt_path)
 
@@ -193,6 +213,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
             res[f"eval/{split}_success_rate"] = r["success_rate"]
         return res
 
+    if fresh_boot:
+        checkpoint()  # the bootstrap phases are never redone once this exists
     bar = None
     if progress:
         from tqdm import tqdm
@@ -214,7 +236,11 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                 debt += config.utd * env.num_envs
                 t0 = time.perf_counter()
                 while debt >= 1.0 and len(buffer) >= config.batch_size:
-                    metrics = agent.train_step(buffer, config.batch_size, rng)
+                    metrics = (agent.train_step(buffer, config.batch_size, rng)
+                               if demos is None else boot.mixed_train_step(
+                                   agent, buffer, demos, config.batch_size,
+                                   config.bootstrap.demo_share, rng,
+                                   config.bootstrap.improve_demo_actions))
                     debt -= 1.0
                     updates += 1
                     n_upd_window += 1
@@ -267,7 +293,9 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
         log.close()
         env.close(**({"terminate": True} if stop["signal"] is not None
                      and hasattr(env, "step_async") else {}))
+    bmetrics = {} if boot_state is None else boot_state["metrics"]
     return {"env_steps": env_steps, "updates": updates, "stopped_by_signal": stop["signal"],
+            **{k: v for k, v in bmetrics.items() if k.startswith("eval/bc_")},
             "wall_s": time.perf_counter() - t_start, **final,
             "train_env_sps": steps_learn / learn_s if learn_s > 0 else 0.0,
             **collector.stats.metrics()}

@@ -1,0 +1,336 @@
+"""Oracle-bootstrapped DART (``dart_bootstrap``): distil the privileged oracle's
+demonstrations (``rl/demos.py``) into DART's networks, then run Algorithm 1 with the
+demos kept in every batch. NOT the paper's method (DART learns without
+demonstrations): every result of it used privileged demonstrations.
+
+Phases, before the first online step (``TrainConfig.bootstrap``; once per run: a resumed
+run finds them done in its checkpoint):
+
+1. **Contact planner** (``planner: affordance``): every demo episode with contacts is
+   recorded as a success of its instance (``ContactPlanner.record_episode``: its
+   first-frame object cloud and DGT, so sr^i = 1 for every instance that has demos);
+   then ``planner_rounds`` × ``ContactPlanner.update``. The demos' o_MP is then
+   re-planned with the pretrained planner (the MPO the policy will see online). Their
+   rewards keep the r_MPR of the collection-time (initial) planner's MPO: a small
+   shaping term, not recomputed.
+2. **Behaviour cloning**: ``bc_updates`` steps of the actor's denoising loss (Eq. 10,
+   the same loss the online phase uses) on the demos' actions; the LTL encoder steps
+   with it (``bootstrap/bc_loss``).
+3. **Critic warm start**, ``mc`` (default): both critics regress the discounted
+   Monte-Carlo return G_t = Σ_k γ^k r_{t+k} of the demo transitions; the target critic
+   is then a copy. Why not TD with the actor fixed: the kept episodes all *terminate*
+   (success), so G_t is the exact value of the oracle's action with no bootstrap, and
+   the BC actor imitates that action; TD would need to carry the success reward back
+   through ~100–200 steps at Polyak τ = 0.005, i.e. tens of thousands of updates (the
+   budget of a whole CPU run), with the first online updates resting on a
+   half-propagated critic. Off the demos' actions the MC critic is extrapolated; the
+   online phase's TD corrects it where the policy goes (``bootstrap/critic_loss``).
+4. Optionally (``eval_after_bc``) an evaluation on seen and unseen: what BC alone
+   achieves (``eval/bc_{split}_success_rate``, ``eval/<split>_bc.json``).
+
+Online phase: each update's batch takes ``round(demo_share · batch_size)`` rows from the
+demos (:func:`mixed_train_step`). Decision on action improvement: the demo rows are
+marked ``keep_actions`` (``improve_demo_actions: false``, the default), so the denoiser
+keeps fitting the oracle's own actions, an anchor the critic cannot drag while it is
+still wrong; online rows are improved and written back as in DART. The critic learns
+from the demo rows like any transition.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import torch
+
+from dart_drake.rl.buffer import ReplayBuffer
+from dart_drake.rl.dart import Dart, _clip_step
+from dart_drake.rl.encoder import to_tensors
+from dart_drake.rl.planner import ContactPlanner, ObjectCloud
+
+LogFn = Callable[[dict[str, float]], None]
+
+
+class DemoSet:
+    """The demonstrations as a :class:`ReplayBuffer` (``buffer``) plus, per transition,
+    its episode and discounted return, and per episode its instance, object cloud and
+    DGT. Build with :meth:`from_arrays` or :func:`load_demos`."""
+
+    def __init__(self, buffer: ReplayBuffer, episode: np.ndarray, returns: np.ndarray,
+                 episodes: list[dict]) -> None:
+        self.buffer, self.episode, self.returns, self.episodes = (buffer, episode, returns,
+                                                                  episodes)
+
+    def __len__(self) -> int:
+        return len(self.buffer)
+
+    @property
+    def env_steps(self) -> int:
+        """Env steps of the kept episodes (the failed ones' are in the manifest)."""
+        return len(self.buffer)
+
+    @classmethod
+    def from_arrays(cls, specs: dict, act_dim: int, obs: dict, next_obs: dict,
+                    actions: np.ndarray, rewards: np.ndarray, terminated: np.ndarray,
+                    episode: np.ndarray, gamma: float, episodes: list[dict]) -> DemoSet:
+        """Transitions in episode order (``episode`` (T,) non-decreasing ids 0..E−1);
+        ``episodes[e]``: {"instance", "cloud" (ObjectCloud | None), "dgt" (3,) | None}."""
+        n = len(actions)
+        if n == 0:
+            raise ValueError("no demonstration transitions (every oracle episode failed?)")
+        if np.abs(actions).max() > 1.0 + 1e-6:
+            raise ValueError("demo actions must lie in [-1, 1]")
+        buf = ReplayBuffer(n, specs, act_dim, max_gib=64.0)
+        buf.add(obs, actions, rewards, next_obs, terminated)
+        return cls(buf, np.asarray(episode), discounted_returns(rewards, episode, gamma),
+                   episodes)
+
+    def sample(self, n: int, rng: np.random.Generator) -> dict:
+        return self.buffer.sample(n, rng)
+
+
+def discounted_returns(rewards: np.ndarray, episode: np.ndarray, gamma: float) -> np.ndarray:
+    """G_t = r_t + γ G_{t+1} within each episode (the last transition: G = r)."""
+    rewards, episode = np.asarray(rewards, np.float64), np.asarray(episode)
+    out = np.zeros(len(rewards))
+    g = 0.0
+    for t in range(len(rewards) - 1, -1, -1):
+        if t == len(rewards) - 1 or episode[t + 1] != episode[t]:
+            g = 0.0
+        g = rewards[t] + gamma * g
+        out[t] = g
+    return out.astype(np.float32)
+
+
+def load_demos(path: str, specs: dict, act_dim: int, gamma: float,
+               expect: dict | None = None) -> tuple[DemoSet, dict]:
+    """The :class:`DemoSet` and manifest of a ``scripts/collect_demos.py`` directory.
+    ``expect`` (``demos.demo_settings`` of the run) must match the manifest's stored-form
+    settings (family, encoder): features of another PointNet would be meaningless."""
+    from dart_drake.rl.demos import load_shards
+
+    manifest, shards = load_shards(path)
+    if expect is not None:
+        got = manifest["settings"]
+        for key in ("family", "encoder"):
+            if got[key] != expect[key]:
+                raise ValueError(f"demos {path}: {key} {got[key]!r} differs from the run's "
+                                 f"{expect[key]!r}; collect them with this config")
+    if not shards:
+        raise ValueError(f"demos {path}: no successful episode")
+    parts: dict[str, list] = {}
+    episodes, offset = [], 0
+    for sh in shards:
+        for key in [f"obs.{k}" for k in specs] + [f"next_obs.{k}" for k in specs]:
+            if key not in sh:
+                raise ValueError(f"demos {path}: shard {sh['instance']} has no {key!r} "
+                                 f"(stored with another encoder?)")
+        for key in (*[f"obs.{k}" for k in specs], *[f"next_obs.{k}" for k in specs],
+                    "actions", "rewards", "terminated"):
+            parts.setdefault(key, []).append(sh[key])
+        parts.setdefault("episode", []).append(sh["episode"] + offset)
+        for e in range(len(sh["ep.seed"])):
+            cloud = (ObjectCloud(sh["ep.points"][e], sh["ep.part"][e], sh["ep.candidates"][e])
+                     if sh["ep.has_cloud"][e] else None)
+            episodes.append({"instance": sh["instance"], "seed": int(sh["ep.seed"][e]),
+                             "cloud": cloud, "dgt": sh["ep.dgt"][e] if sh["ep.contacts"][e]
+                             else None})
+        offset += len(sh["ep.seed"])
+    cat = {k: np.concatenate(v) for k, v in parts.items()}
+    demos = DemoSet.from_arrays(
+        specs, act_dim, {k: cat[f"obs.{k}"] for k in specs},
+        {k: cat[f"next_obs.{k}"] for k in specs}, cat["actions"], cat["rewards"],
+        cat["terminated"], cat["episode"], gamma, episodes)
+    return demos, manifest
+
+
+# ---- phase 1: the contact planner ------------------------------------------------------
+def pretrain_planner(planner: ContactPlanner, demos: DemoSet, rounds: int) -> dict:
+    """Record the demo episodes as successes, run ``rounds`` planner updates, re-plan the
+    demos' o_MP (module docstring). Returns ``bootstrap/planner_...`` metrics."""
+    n = 0
+    for ep in demos.episodes:
+        pts = np.zeros((0, 3)) if ep["dgt"] is None else np.asarray(ep["dgt"])[None]
+        planner.record_episode(ep["instance"], ep["cloud"], pts, True)
+        n += int(ep["cloud"] is not None and ep["dgt"] is not None)
+    out = {"bootstrap/planner_examples": float(n)}
+    if n == 0 or rounds == 0:
+        return out
+    before = planner.mpo_error()
+    for _ in range(rounds):
+        m = planner.update()
+    out.update({"bootstrap/planner_mpo_error_before": float(before),
+                "bootstrap/planner_mpo_error": float(planner.mpo_error()),
+                "bootstrap/planner_cp_loss": float(m["planner/cp_loss"])})
+    replan_demo_mpo(planner, demos)
+    return out
+
+
+def replan_demo_mpo(planner: ContactPlanner, demos: DemoSet) -> None:
+    """o_MP of every demo transition (o and o') ← the planner's MPO of its episode's
+    first-frame cloud (zeros when the episode has no cloud: the env's "no MPO")."""
+    buf = demos.buffer
+    if "mpo" not in buf.specs:
+        return
+    for e, ep in enumerate(demos.episodes):
+        mpo = np.zeros(3) if ep["cloud"] is None else planner.mpo_of(ep["cloud"])
+        rows = demos.episode == e
+        buf.obs["mpo"][rows] = mpo
+        buf.next_obs["mpo"][rows] = mpo
+
+
+def demo_mpo_state(demos: DemoSet) -> dict | None:
+    buf = demos.buffer
+    return None if "mpo" not in buf.specs else {"obs": buf.obs["mpo"][: len(buf)].copy(),
+                                                "next_obs": buf.next_obs["mpo"][: len(buf)]
+                                                .copy()}
+
+
+def load_demo_mpo(demos: DemoSet, state: dict | None) -> None:
+    if state is not None:
+        n = len(demos.buffer)
+        demos.buffer.obs["mpo"][:n] = state["obs"]
+        demos.buffer.next_obs["mpo"][:n] = state["next_obs"]
+
+
+# ---- phases 2-3: behaviour cloning, critic warm start ----------------------------------
+def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
+                rng: np.random.Generator, log: LogFn | None = None,
+                log_every: int = 100) -> dict:
+    """``updates`` steps of the denoising loss on the demos' actions (actor + encoder)."""
+    window, losses = [], []
+    agent.nets.train()
+    for k in range(updates):
+        b = demos.sample(batch_size, rng)
+        o = agent.encoder(to_tensors(b["obs"], agent.device_))
+        act = torch.as_tensor(b["actions"], dtype=torch.float32, device=agent.device_)
+        loss = agent.actor.loss(act, o if agent.encoder_opt is not None else o.detach(),
+                                agent.generator)
+        agent.actor_opt.zero_grad(set_to_none=True)
+        if agent.encoder_opt is not None:
+            agent.encoder_opt.zero_grad(set_to_none=True)
+        loss.backward()
+        _clip_step(agent.actor_opt, list(agent.actor.parameters()), agent.config.grad_clip)
+        _clip_step(agent.encoder_opt, agent.encoder.trainable_parameters(),
+                   agent.config.grad_clip)
+        window.append(float(loss.detach()))
+        if (k + 1) % log_every == 0 or k + 1 == updates:
+            losses.append(float(np.mean(window)))
+            if log is not None:
+                log({"bootstrap/bc_loss": losses[-1], "bootstrap/bc_updates": float(k + 1)})
+            window = []
+    return {"bootstrap/bc_loss": losses[-1]} if losses else {}
+
+
+def critic_warm_start(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
+                      rng: np.random.Generator, log: LogFn | None = None,
+                      log_every: int = 100) -> dict:
+    """Fitted Q on the demos' Monte-Carlo returns (module docstring), on ǒ without
+    gradient into the encoder (the BC actor's features stay as cloned); then the target
+    critic ← the critic."""
+    window, losses = [], []
+    agent.nets.train()
+    for k in range(updates):
+        idx = rng.integers(0, len(demos), batch_size)
+        b = demos.buffer.gather(idx)
+        with torch.no_grad():
+            o = agent.encoder(to_tensors(b["obs"], agent.device_))
+        act = torch.as_tensor(b["actions"], dtype=torch.float32, device=agent.device_)
+        g = torch.as_tensor(demos.returns[idx], dtype=torch.float32, device=agent.device_)
+        q1, q2 = agent.critic(o, act)
+        loss = ((q1 - g) ** 2).mean() + ((q2 - g) ** 2).mean()
+        agent.critic_opt.zero_grad(set_to_none=True)
+        loss.backward()
+        _clip_step(agent.critic_opt, list(agent.critic.parameters()), agent.config.grad_clip)
+        window.append(float(loss.detach()))
+        if (k + 1) % log_every == 0 or k + 1 == updates:
+            losses.append(float(np.mean(window)))
+            if log is not None:
+                log({"bootstrap/critic_loss": losses[-1],
+                     "bootstrap/critic_updates": float(k + 1)})
+            window = []
+    agent.critic_target.load_state_dict(agent.critic.state_dict())
+    return {"bootstrap/critic_loss": losses[-1],
+            "bootstrap/mc_return_mean": float(demos.returns.mean())} if losses else {}
+
+
+def run_bootstrap(agent: Dart, demos: DemoSet, config, rng: np.random.Generator,
+                  planner: ContactPlanner | None = None, log: LogFn | None = None) -> dict:
+    """Phases 1-3 of the module docstring with ``config`` (a BootstrapConfig); returns
+    their final metrics."""
+    out = {"bootstrap/demo_transitions": float(len(demos)),
+           "bootstrap/demo_episodes": float(len(demos.episodes))}
+    if planner is not None:
+        out.update(pretrain_planner(planner, demos, config.planner_rounds))
+    out.update(bc_pretrain(agent, demos, config.bc_updates, config.bc_batch_size, rng, log,
+                           config.log_every))
+    if config.critic_warm_start == "mc":
+        out.update(critic_warm_start(agent, demos, config.critic_updates,
+                                     config.bc_batch_size, rng, log, config.log_every))
+    return out
+
+
+# ---- the online phase ------------------------------------------------------------------
+def mixed_train_step(agent: Dart, buffer: ReplayBuffer, demos: DemoSet, batch_size: int,
+                     demo_share: float, rng: np.random.Generator,
+                     improve_demo_actions: bool = False) -> dict[str, float]:
+    """One DART update on online rows + ``round(demo_share · batch_size)`` demo rows;
+    only the online rows' improved actions are written back (module docstring)."""
+    n_demo = int(round(demo_share * batch_size))
+    n_on = batch_size - n_demo
+    on = buffer.sample(n_on, rng)
+    de = demos.sample(n_demo, rng) if n_demo else None
+    if de is None:
+        batch = on
+    else:
+        batch = {"index": on["index"]}
+        for key in ("obs", "next_obs"):
+            batch[key] = {k: np.concatenate([on[key][k], de[key][k]]) for k in on[key]}
+        for key in ("actions", "policy_actions", "rewards", "terminated"):
+            batch[key] = np.concatenate([on[key], de[key]])
+        if not improve_demo_actions:
+            batch["keep_actions"] = np.arange(batch_size) >= n_on
+    metrics = agent.update(batch)
+    buffer.write_actions(on["index"], batch["improved_actions"][:n_on])
+    return metrics
+
+
+def bootstrap_phases(agent: Dart, demos: DemoSet, manifest: dict, config, out,
+                     rng: np.random.Generator, planner: ContactPlanner | None,
+                     log: LogFn) -> dict:
+    """The whole pre-online part of a ``dart_bootstrap`` run (``config``: TrainConfig):
+    :func:`run_bootstrap`, then the BC-only evaluation when ``eval_after_bc``. Writes
+    ``OUT/bootstrap.json`` (privileged: true, the demos' manifest summary, the metrics);
+    returns the checkpoint's ``bootstrap`` entry (done, metrics, the demos' o_MP)."""
+    import json
+    import time
+    from pathlib import Path
+
+    from dart_drake.rl.evaluation import evaluate_policy
+
+    b, t0 = config.bootstrap, time.perf_counter()
+    metrics = run_bootstrap(agent, demos, b, rng, planner, log)
+    metrics["bootstrap/wall_s"] = time.perf_counter() - t0
+    metrics["bootstrap/oracle_env_steps"] = float(manifest.get("oracle_env_steps",
+                                                               len(demos)))
+    if b.eval_after_bc:
+        provider = None if planner is None else planner.mpo_provider(config.env.num_points)
+        for split in ("seen", "unseen"):
+            r = evaluate_policy(agent, config.env, split, config.eval_episodes_per_instance,
+                                config.eval_seed, max_instances=config.eval_max_instances,
+                                mpo_provider=provider)
+            (Path(out) / "eval").mkdir(parents=True, exist_ok=True)
+            (Path(out) / "eval" / f"{split}_bc.json").write_text(json.dumps(r, indent=1))
+            metrics[f"eval/bc_{split}_success_rate"] = r["success_rate"]
+        metrics["bootstrap/wall_with_eval_s"] = time.perf_counter() - t0
+    log(metrics)
+    summary = {k: manifest.get(k) for k in ("commit", "family", "split", "seed",
+                                            "episodes_per_instance", "episodes",
+                                            "successful_episodes", "success_rate",
+                                            "transitions", "oracle_env_steps",
+                                            "clipped_action_entries")}
+    (Path(out) / "bootstrap.json").write_text(json.dumps(
+        {"method": "dart_bootstrap", "privileged": True,
+         "note": "bootstrapped from demonstrations of the privileged scripted oracle",
+         "demos": b.demos, "demo_manifest": summary, "metrics": metrics}, indent=1))
+    return {"done": True, "metrics": metrics, "demo_mpo": demo_mpo_state(demos)}

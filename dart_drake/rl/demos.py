@@ -1,0 +1,232 @@
+"""Oracle demonstrations for oracle-bootstrapped DART (``rl/bootstrap.py``), stored in
+the learner's own format. PRIVILEGED: the scripted oracle reads the simulator's state
+(``DartEnv.privileged()``); every policy trained on these demos used privileged
+demonstrations.
+
+One episode is ``dart_drake.oracle.run_env_episode`` on a ``DartEnv`` (perception on,
+the training config's env with only that instance) behind :class:`RecordingEnv`, which
+keeps what the learner would have seen: every observation, the oracle's action (checked
+against the action space [−1, 1]: out-of-range entries are clipped, as the env does,
+and counted), the reward, terminated/truncated and the step info's functional contacts.
+The next observation of a transition is the step's own observation: one env, no
+autoreset, so it is the true o' (the same-step autoreset convention's ``final_obs``).
+With ``planner: affordance`` the env carries the configured (initial) contact planner as
+its MPO hook, so ``obs["mpo"]`` and r_MPR are those of the planner an online run starts
+with; the episode's first-frame object cloud is kept, so the bootstrap can re-plan the
+MPO after pretraining the planner on the demos' DGT.
+
+Only SUCCESSFUL episodes (the env's ``is_success``) are stored; the failed ones are
+counted. Observations are stored in the encoder's stored form
+(``ObservationEncoder.compact``: frozen PointNet features, tokens, MPO, proprioception).
+
+Layout of ``OUT``: ``shards/<instance>.npz`` (one per instance: episodes with seeds
+``seed .. seed + N − 1``, the oracle evaluation's convention) with its ``.json`` record
+written after it (a shard with its JSON is done: a rerun skips it), and
+``manifest.json`` (commit, family, split, seeds, instances, success rate, counts, the
+config the demos were stored with).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+MANIFEST_FORMAT = "dart_drake.demos/1"
+
+
+class RecordingEnv(gym.Wrapper):
+    """Keeps the observations, actions (clipped to [−1, 1]; ``clipped`` counts the
+    out-of-range entries), rewards, flags and contact sums of one episode."""
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self.obs, self.actions, self.rewards = [obs], [], []
+        self.terminated, self.truncated, self.infos = [], [], []
+        self.first_info = info
+        self.clipped = 0
+        self.contact_sum, self.contact_count = np.zeros(3), 0
+        return obs, info
+
+    def step(self, action):
+        a = np.asarray(action, np.float64).reshape(-1)
+        self.clipped += int(np.sum(np.abs(a) > 1.0))
+        a = np.clip(a, -1.0, 1.0)
+        obs, reward, term, trunc, info = self.env.step(a)
+        self.obs.append(obs)
+        self.actions.append(a.astype(np.float32))
+        self.rewards.append(float(reward))
+        self.terminated.append(bool(term))
+        self.truncated.append(bool(trunc))
+        n = int(info.get("functional_contact_count", 0))
+        if n:
+            self.contact_sum += np.asarray(info["functional_contact_sum_B"], float)
+            self.contact_count += n
+        self.last_info = info
+        return obs, reward, term, trunc, info
+
+
+def shard_name(instance_id: str) -> str:
+    return instance_id.replace("/", "_")
+
+
+def _stack(rows: list[dict]) -> dict:
+    return {k: np.stack([np.asarray(r[k]) for r in rows]) for k in rows[0]}
+
+
+def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path) -> dict:
+    """Run the oracle on ``instance_id`` for each seed and write its shard (module
+    docstring); ``config`` is the TrainConfig whose env/encoder/planner the demos use.
+    Returns the shard's record (also written as ``<shard>.json``)."""
+    import torch
+
+    from dart_drake.envs.dart_env import DartEnv
+    from dart_drake.oracle import run_env_episode
+    from dart_drake.rl.loop import build_agent
+    from dart_drake.rl.planner import ContactPlanner
+
+    torch.set_num_threads(1)
+    out = Path(out) / "shards"
+    out.mkdir(parents=True, exist_ok=True)
+    env_cfg = replace(config.env, instances=[instance_id])
+    env_cfg.__post_init__()
+    encoder = build_agent(config).encoder.eval()
+    planner = ContactPlanner(config.contact_planner) if config.planner == "affordance" \
+        else None
+    env = RecordingEnv(DartEnv(config=env_cfg))
+    if planner is not None:
+        env.unwrapped.set_mpo_provider(planner.mpo_provider(env_cfg.num_points))
+    cloud_planner = planner or ContactPlanner(config.contact_planner)
+    trans: dict[str, list] = {k: [] for k in ("obs", "next_obs", "actions", "rewards",
+                                              "terminated", "truncated", "episode")}
+    eps: dict[str, list] = {k: [] for k in ("seed", "length", "return", "dgt", "contacts",
+                                            "has_cloud", "points", "part", "candidates",
+                                            "mpo", "instruction")}
+    failed, clipped, wall = [], 0, time.perf_counter()
+    try:
+        for seed in seeds:
+            res = run_env_episode(env, instance_id, int(seed))
+            clipped += env.clipped
+            if not res.extra.get("env_is_success", False):
+                failed.append({"seed": int(seed), "steps": res.steps, "failure": res.failure})
+                continue
+            e = len(eps["seed"])
+            T = len(env.actions)
+            stored = encoder.compact(_stack(env.obs))
+            trans["obs"].append({k: v[:T] for k, v in stored.items()})
+            trans["next_obs"].append({k: v[1:] for k, v in stored.items()})
+            trans["actions"].append(np.stack(env.actions))
+            trans["rewards"].append(np.asarray(env.rewards, np.float32))
+            trans["terminated"].append(np.asarray(env.terminated, bool))
+            trans["truncated"].append(np.asarray(env.truncated, bool))
+            trans["episode"].append(np.full(T, e, np.int32))
+            cloud = cloud_planner.object_cloud_from_observation(
+                {k: np.asarray(v) for k, v in env.obs[0].items()}, env_cfg.num_points)
+            n_pts = cloud_planner.config.num_points
+            eps["has_cloud"].append(cloud is not None)
+            eps["points"].append(np.zeros((n_pts, 3), np.float32) if cloud is None
+                                 else cloud.points)
+            eps["part"].append(np.zeros(n_pts, bool) if cloud is None else cloud.part)
+            eps["candidates"].append(np.zeros(n_pts, bool) if cloud is None
+                                     else cloud.candidates)
+            eps["seed"].append(int(seed))
+            eps["length"].append(T)
+            eps["return"].append(float(np.sum(env.rewards)))
+            eps["contacts"].append(env.contact_count)
+            eps["dgt"].append(env.contact_sum / max(env.contact_count, 1))
+            eps["mpo"].append(np.asarray(env.obs[0].get("mpo", np.zeros(3)), np.float32))
+            eps["instruction"].append(str(env.first_info.get("instruction", "")))
+    finally:
+        env.close()
+    arrays: dict[str, np.ndarray] = {}
+    if eps["seed"]:
+        for part in ("obs", "next_obs"):
+            for k in trans[part][0]:
+                arrays[f"{part}.{k}"] = np.concatenate([d[k] for d in trans[part]])
+        for k in ("actions", "rewards", "terminated", "truncated", "episode"):
+            arrays[k] = np.concatenate(trans[k])
+        for k, v in eps.items():
+            arrays[f"ep.{k}"] = np.asarray(v)
+    name = shard_name(instance_id)
+    tmp = out / f"{name}.tmp.npz"
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, out / f"{name}.npz")
+    record = {"instance": instance_id, "seeds": [int(s) for s in seeds],
+              "successes": len(eps["seed"]), "failed": failed,
+              "transitions": int(sum(eps["length"])), "clipped_action_entries": clipped,
+              "episodes_without_contacts": int(sum(c == 0 for c in eps["contacts"])),
+              "wall_s": round(time.perf_counter() - wall, 1)}
+    _write_json(out / f"{name}.json", record)
+    return record
+
+
+def _write_json(path: Path, obj) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=1))
+    os.replace(tmp, path)
+
+
+def done_record(out: str | Path, instance_id: str) -> dict | None:
+    """The shard record of a finished instance (None when it must be (re)collected)."""
+    d = Path(out) / "shards"
+    name = shard_name(instance_id)
+    if not ((d / f"{name}.npz").exists() and (d / f"{name}.json").exists()):
+        return None
+    return json.loads((d / f"{name}.json").read_text())
+
+
+def demo_settings(config) -> dict:
+    """What the stored demos depend on (checked when a run loads them)."""
+    return {"family": config.env.family, "env": asdict(config.env),
+            "encoder": {k: v for k, v in asdict(config.encoder).items()
+                        if k in ("pointnet", "pointnet_size", "finetune_pointnet",
+                                 "observed_flag", "use_mpo", "proprio_dim")},
+            "planner": config.planner, "contact_planner": asdict(config.contact_planner)}
+
+
+def write_manifest(out: str | Path, config, records: list[dict], seed: int,
+                   episodes_per_instance: int, commit: str, command: str) -> dict:
+    """Aggregate the shard records into ``manifest.json``; returns it."""
+    episodes = sum(len(r["seeds"]) for r in records)
+    succ = sum(r["successes"] for r in records)
+    manifest = {
+        "format": MANIFEST_FORMAT, "privileged": True,
+        "note": "demonstrations of the privileged scripted oracle (dart_drake/oracle)",
+        "commit": commit, "command": command, "family": config.env.family,
+        "split": config.env.split, "seed": int(seed),
+        "episodes_per_instance": int(episodes_per_instance),
+        "instances": [r["instance"] for r in records], "episodes": episodes,
+        "successful_episodes": succ, "failed_episodes": episodes - succ,
+        "success_rate": succ / episodes if episodes else 0.0,
+        "transitions": sum(r["transitions"] for r in records),
+        "oracle_env_steps": sum(r["transitions"] + sum(f["steps"] for f in r["failed"])
+                                for r in records),
+        "clipped_action_entries": sum(r["clipped_action_entries"] for r in records),
+        "episodes_without_contacts": sum(r["episodes_without_contacts"] for r in records),
+        "collect_wall_s": round(sum(r["wall_s"] for r in records), 1),
+        "settings": demo_settings(config), "shards": records}
+    _write_json(Path(out) / "manifest.json", manifest)
+    return manifest
+
+
+def load_shards(out: str | Path) -> tuple[dict, list[dict]]:
+    """(manifest, [shard arrays as dicts]) of a demo directory (shards with episodes)."""
+    out = Path(out)
+    path = out / "manifest.json"
+    if not path.exists():
+        raise FileNotFoundError(f"no demo manifest at {path} (run scripts/collect_demos.py)")
+    manifest = json.loads(path.read_text())
+    if manifest.get("format") != MANIFEST_FORMAT:
+        raise ValueError(f"{path}: not a {MANIFEST_FORMAT} manifest")
+    shards = []
+    for rec in manifest["shards"]:
+        if rec["successes"] == 0:
+            continue
+        with np.load(out / "shards" / f"{shard_name(rec['instance'])}.npz") as z:
+            shards.append({"instance": rec["instance"], **{k: z[k] for k in z.files}})
+    return manifest, shards
