@@ -166,6 +166,8 @@ class BootstrapConfig:
       eval_after_bc: evaluate (seen and unseen, the config's eval settings) right after
         the bootstrap phases, before any online step: what BC alone achieves.
       log_every: bootstrap updates between ``bootstrap/...`` metric rows.
+    With ``enabled`` the policy (not uniform noise) acts during ``warmup_steps``, which
+    then only delays the first online update.
     """
 
     enabled: bool = False

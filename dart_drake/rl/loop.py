@@ -3,7 +3,8 @@
 The learner lives in this process; ``make_rollout_workers`` gives the workers (local
 processes or Ray actors, same code). With the local backend the workers step while the
 learner updates (``step_async`` → updates → ``step_wait``). ``utd`` updates per env step
-start after ``warmup_steps`` uniform random actions.
+start after ``warmup_steps`` uniform random actions (with ``bootstrap.enabled`` the
+bootstrapped policy acts during the warm-up instead; ``rl/bootstrap.py``).
 
 A run directory holds ``config.yaml`` (what ran), ``commit.txt``, ``metrics.csv`` (long
 form: env_steps, wall_s, name, value), ``tb/`` (TensorBoard), ``checkpoints/last.pt``
@@ -231,7 +232,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
             warm = env_steps < config.warmup_steps
             if not warm and t_learn is None:
                 t_learn = time.perf_counter()
-            pending = collector.begin(rng if warm else None)
+            # warm-up: uniform actions, or the bootstrapped policy (dart_bootstrap)
+            pending = collector.begin(rng if warm and demos is None else None)
             if not warm:
                 debt += config.utd * env.num_envs
                 t0 = time.perf_counter()

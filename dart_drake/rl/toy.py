@@ -143,31 +143,52 @@ def evaluate(agent, episodes: int = 50, seed: int = 10_000) -> list[float]:
     return rates
 
 
-def train(ltl: str = "transformer", env_steps: int = 12_000, seed: int = 0,
-          num_envs: int = 16, utd: float = 0.1, batch_size: int = 256,
-          warmup: int = 2000):
-    """DART on the toy task with a small fixed configuration; returns the agent."""
-    from dart_drake.rl.buffer import ReplayBuffer
-    from dart_drake.rl.collect import Collector
+def make_agent(ltl: str = "transformer", seed: int = 0):
+    """The learner of the known-answer tests (small fixed configuration)."""
     from dart_drake.rl.config import DartConfig
     from dart_drake.rl.dart import Dart
     from dart_drake.rl.encoder import EncoderConfig
 
-    env = PointMassLtl(num_envs)
-    enc = EncoderConfig(pointnet="off", ltl=ltl, vocab_size=len(env.vocab), proprio_dim=2,
+    vocab = Vocabulary(CENTRES)
+    enc = EncoderConfig(pointnet="off", ltl=ltl, vocab_size=len(vocab), proprio_dim=2,
                         use_mpo=False, ltl_d_model=32, ltl_nhead=2, ltl_layers=1, ltl_ff=64,
                         ltl_out=16, seed=seed)
     cfg = DartConfig(hidden=64, layers=2, gamma=0.9, tau=0.02, actor_lr=1e-3,
                      critic_lr=1e-3, encoder_lr=1e-3, action_steps=5, seed=seed)
-    agent = Dart(cfg, enc, PointMassLtl.act_dim)
+    return Dart(cfg, enc, PointMassLtl.act_dim)
+
+
+def train(ltl: str = "transformer", env_steps: int = 12_000, seed: int = 0,
+          num_envs: int = 16, utd: float = 0.1, batch_size: int = 256,
+          warmup: int = 2000, agent=None, demos=None, demo_share: float = 0.25,
+          callback=None, learning_starts: int | None = None):
+    """DART on the toy task with a small fixed configuration; returns the agent.
+
+    ``agent``: continue this one (default :func:`make_agent`); ``demos`` (a
+    ``rl.bootstrap.DemoSet``): every update mixes ``demo_share`` of its batch from them
+    (``rl.bootstrap.mixed_train_step``); ``callback(env_steps, agent) -> bool`` after
+    every vector step, True stops the run. Updates start once the buffer holds
+    ``learning_starts`` transitions (default ``warmup // 2``)."""
+    from dart_drake.rl.bootstrap import mixed_train_step
+    from dart_drake.rl.buffer import ReplayBuffer
+    from dart_drake.rl.collect import Collector
+
+    env = PointMassLtl(num_envs)
+    agent = make_agent(ltl, seed) if agent is None else agent
     buf = ReplayBuffer(50_000, agent.encoder.stored_specs(env.max_len, 0), env.act_dim)
     collector = Collector(env, agent, buf, seed)
     rng = np.random.default_rng(seed)
     debt = 0.0
+    starts = warmup // 2 if learning_starts is None else learning_starts
     while collector.env_steps < env_steps:
         collector.step(rng if collector.env_steps < warmup else None)
         debt += utd * num_envs
-        while debt >= 1.0 and len(buf) >= warmup // 2:
-            agent.train_step(buf, batch_size, rng)
+        while debt >= 1.0 and len(buf) >= starts:
+            if demos is None:
+                agent.train_step(buf, batch_size, rng)
+            else:
+                mixed_train_step(agent, buf, demos, batch_size, demo_share, rng)
             debt -= 1.0
+        if callback is not None and callback(collector.env_steps, agent):
+            break
     return agent

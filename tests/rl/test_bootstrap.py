@@ -1,0 +1,97 @@
+"""Pieces of oracle-bootstrapped DART (rl/bootstrap.py) on tiny synthetic data: the
+Monte-Carlo returns, BC moves the actor to the demos' actions, the MC critic fits the
+returns, mixed batches never rewrite the demos' actions, the config is off by default."""
+
+import numpy as np
+import pytest
+import torch
+
+from dart_drake.rl.bootstrap import (
+    DemoSet,
+    bc_pretrain,
+    critic_warm_start,
+    discounted_returns,
+    mixed_train_step,
+)
+from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, BootstrapConfig, load_train_config
+from tests.rl.rl_helpers import LTL_LEN, filled_buffer, random_stored, tiny_agent
+
+
+def _demos(agent, n=64, seed=1):
+    rng = np.random.default_rng(seed)
+    obs, nxt = random_stored(rng, n), random_stored(rng, n)
+    acts = np.tile(np.array([[0.6, -0.4, 0.2]], np.float32), (n, 1))  # one expert action
+    episode = np.repeat(np.arange(n // 8), 8)
+    obs["proprio"][:, 0] = np.tile(np.arange(8), n // 8) / 4.0  # the return's argument
+    term = np.zeros(n, bool)
+    term[7::8] = True
+    return DemoSet.from_arrays(agent.encoder.stored_specs(LTL_LEN, 0), agent.act_dim, obs,
+                               nxt, acts, np.ones(n, np.float32), term, episode, 0.5,
+                               [{"instance": "x", "cloud": None, "dgt": None}] * (n // 8))
+
+
+def test_discounted_returns_restart_at_each_episode():
+    g = discounted_returns(np.array([1.0, 1.0, 1.0, 2.0, 2.0]), np.array([0, 0, 0, 1, 1]),
+                           0.5)
+    np.testing.assert_allclose(g, [1.75, 1.5, 1.0, 3.0, 2.0])
+
+
+def test_bc_moves_the_actor_to_the_demo_actions_and_mc_fits_the_returns():
+    torch.manual_seed(0)
+    agent = tiny_agent(seed=0)
+    demos = _demos(agent)
+    rng = np.random.default_rng(0)
+    stored = demos.buffer.gather(np.arange(16))["obs"]
+    before = np.abs(agent.act_stored(stored, deterministic=True) - [0.6, -0.4, 0.2]).mean()
+    m = bc_pretrain(agent, demos, 1000, 32, rng, log_every=50)
+    after = np.abs(agent.act_stored(stored, deterministic=True) - [0.6, -0.4, 0.2]).mean()
+    assert after < 0.1 < before, (before, after, m)
+    w = critic_warm_start(agent, demos, 1000, 32, rng, log_every=50)
+    b = demos.buffer.gather(np.arange(len(demos)))
+    with torch.no_grad():
+        from dart_drake.rl.encoder import to_tensors
+
+        o = agent.encoder(to_tensors(b["obs"]))
+        q1, _ = agent.critic(o, torch.as_tensor(b["actions"]))
+        qt, _ = agent.critic_target(o, torch.as_tensor(b["actions"]))
+    err = np.abs(q1.numpy() - demos.returns).mean()
+    const = np.abs(demos.returns.mean() - demos.returns).mean()  # the best constant's
+    assert err < 0.5 * const, (err, const, w)
+    torch.testing.assert_close(q1, qt)  # the target is a copy after the warm start
+
+
+def test_mixed_step_improves_online_rows_only():
+    torch.manual_seed(0)
+    agent = tiny_agent(seed=0, action_steps=5, action_lr=0.1)
+    demos, buf = _demos(agent), filled_buffer(agent, 256)
+    before_online = buf.policy_actions[:256].copy()
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        m = mixed_train_step(agent, buf, demos, 32, 0.25, rng)
+    assert np.isfinite(m["train/critic_loss"])
+    np.testing.assert_array_equal(demos.buffer.policy_actions, demos.buffer.actions)
+    assert np.abs(buf.policy_actions[:256] - before_online).max() > 1e-3  # improved
+    # with improve_demo_actions the demo rows' targets move, still not written back
+    batch_rows = []
+    orig = agent.update
+
+    def spy(batch):
+        out = orig(batch)
+        batch_rows.append(batch)
+        return out
+    agent.update = spy
+    mixed_train_step(agent, buf, demos, 32, 0.25, rng, improve_demo_actions=True)
+    b = batch_rows[-1]
+    assert "keep_actions" not in b
+    assert np.abs(b["improved_actions"][24:] - b["policy_actions"][24:]).max() > 1e-3
+    np.testing.assert_array_equal(demos.buffer.policy_actions, demos.buffer.actions)
+
+
+def test_bootstrap_off_by_default_and_validated():
+    assert not load_train_config(filename=str(DEFAULT_TRAIN_CONFIG)).bootstrap.enabled
+    with pytest.raises(ValueError, match="demos"):
+        BootstrapConfig(enabled=True)
+    with pytest.raises(ValueError, match="demo_share"):
+        BootstrapConfig(demo_share=1.0)
+    with pytest.raises(ValueError, match="critic_warm_start"):
+        BootstrapConfig(critic_warm_start="td")

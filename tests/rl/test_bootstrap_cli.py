@@ -1,0 +1,82 @@
+"""dart_bootstrap end to end on the real env at smoke budgets: scripts/collect_demos.py
+--test (oracle demos in the learner's stored form, manifest, resumable shards), a
+bootstrap training run (BC, critic warm start, planner pretraining, the BC-only
+evaluation, mixed online batches, metrics, bootstrap.json), --resume that does not redo
+BC, and scripts/evaluate.py on its checkpoint."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from dart_drake.rl.config import load_train_config, smoke_overrides
+from dart_drake.rl.loop import train
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = ROOT / "configs" / "dart_bootstrap" / "laptop.yaml"
+
+
+def _collect(out: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "collect_demos.py"),
+                           "--test", "--config", str(CONFIG), "--out", str(out),
+                           "--no-progress"], capture_output=True, text=True, timeout=600,
+                          cwd=ROOT)
+
+
+def _rows(run: Path, name: str) -> list[dict]:
+    return [r for r in csv.DictReader(open(run / "metrics.csv")) if r["name"] == name]
+
+
+def test_collect_train_resume_evaluate(tmp_path):
+    demos = tmp_path / "demos"
+    res = _collect(demos)
+    assert res.returncode == 0, res.stderr
+    manifest = json.loads((demos / "manifest.json").read_text())
+    assert manifest["privileged"] and manifest["family"] == "laptop"
+    assert manifest["episodes"] == 1 and manifest["instances"] == ["laptop/seen/000"]
+    assert manifest["successful_episodes"] == 1, manifest  # the oracle solves laptop
+    assert manifest["transitions"] > 50 and manifest["clipped_action_entries"] >= 0
+    with np.load(demos / "shards" / "laptop_seen_000.npz") as z:
+        n = manifest["transitions"]
+        assert z["obs.pn_feat"].shape == (n, 256) and z["actions"].shape == (n, 26)
+        assert np.abs(z["actions"]).max() <= 1.0 and z["terminated"][-1]
+        assert not z["terminated"][:-1].any()
+        # o' of step t is o of step t+1 (one env, no autoreset)
+        np.testing.assert_array_equal(z["next_obs.proprio"][:-1], z["obs.proprio"][1:])
+        assert z["ep.contacts"][0] > 0 and np.all(np.isfinite(z["ep.dgt"]))
+    again = _collect(demos)  # resumable: the finished shard is skipped
+    assert again.returncode == 0 and "1 shards done, 0 to collect" in again.stdout
+
+    config = load_train_config(filename=str(CONFIG))
+    smoke_overrides(config)
+    config.bootstrap.demos, config.env_steps = str(demos), 16
+    run = tmp_path / "run"
+    summary = train(config, run, progress=False)
+    assert summary["updates"] > 0 and "eval/bc_seen_success_rate" in summary
+    boot = json.loads((run / "bootstrap.json").read_text())
+    assert boot["privileged"] and boot["method"] == "dart_bootstrap"
+    for key in ("bootstrap/bc_loss", "bootstrap/critic_loss", "bootstrap/planner_mpo_error",
+                "eval/bc_seen_success_rate", "eval/bc_unseen_success_rate"):
+        assert key in boot["metrics"] and _rows(run, key), key
+    assert (run / "eval" / "seen_bc.json").exists()
+    ckpt = torch.load(run / "checkpoints" / "last.pt", weights_only=False)
+    assert ckpt["bootstrap"]["done"] and ckpt["config"]["bootstrap"]["enabled"]
+    n_bc = len(_rows(run, "bootstrap/bc_loss"))
+
+    config.env_steps = 24
+    resumed = train(config, run, resume=True, progress=False)
+    assert resumed["env_steps"] == 24
+    assert len(_rows(run, "bootstrap/bc_loss")) == n_bc  # BC not redone
+
+    out = tmp_path / "eval.json"
+    ev = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"),
+                         "--checkpoint", str(run / "checkpoints" / "last.pt"),
+                         "--instances", "laptop/seen/000", "--episodes-per-instance", "1",
+                         "--out", str(out)], capture_output=True, text=True, timeout=600,
+                        cwd=ROOT)
+    assert ev.returncode == 0, ev.stderr
+    assert json.loads(out.read_text())["splits"]["seen"]["episodes"][0]["steps"] == 6
