@@ -63,6 +63,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--config", default=None,
                    help="TrainConfig YAML whose env/encoder/planner the demos are stored "
                         "with (default configs/dart_bootstrap/<family>.yaml)")
+    p.add_argument("--action-noise", type=float, default=0.0,
+                   help="std of Gaussian noise added to the EXECUTED actions (DART-style "
+                        "disturbance injection; the oracle's clean actions are the labels; "
+                        "default 0)")
     p.add_argument("--max-instances", type=int, default=0,
                    help="only the split's first N instances (0 = all)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar (for logs)")
@@ -75,8 +79,10 @@ def main(argv: list[str] | None = None) -> int:
         args.out = args.out or tempfile.mkdtemp(prefix="dart_demos_")
     if args.out is None:
         p.error("--out is required (or --test)")
-    if args.episodes_per_instance < 1 or args.workers < 1 or args.seed < 0:
-        p.error("--episodes-per-instance and --workers must be >= 1, --seed >= 0")
+    if args.episodes_per_instance < 1 or args.workers < 1 or args.seed < 0 \
+            or not args.action_noise >= 0:
+        p.error("--episodes-per-instance and --workers must be >= 1, --seed and "
+                "--action-noise >= 0")
     if args.family is None and args.config is None:
         p.error("--family or --config is required")
     config = resolve_config(args)
@@ -87,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     records = {i: done_record(out, i) for i in ids}
-    records = {i: r for i, r in records.items() if r is not None and r["seeds"] == seeds}
+    records = {i: r for i, r in records.items() if r is not None and r["seeds"] == seeds
+               and r.get("action_noise", 0.0) == args.action_noise}
     todo = [i for i in ids if i not in records]
     print(f"{config.env.family}/{config.env.split}: {len(ids)} instances x {len(seeds)} "
           f"episodes; {len(records)} shards done, {len(todo)} to collect "
@@ -99,14 +106,15 @@ def main(argv: list[str] | None = None) -> int:
         bar = tqdm(total=len(ids), initial=len(records), unit="instance")
     if args.workers == 1:
         for iid in todo:
-            records[iid] = collect_instance(config, iid, seeds, out)
+            records[iid] = collect_instance(config, iid, seeds, out, args.action_noise)
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(last=f"{records[iid]['successes']}/{len(seeds)}")
     else:
         with ProcessPoolExecutor(args.workers,
                                  mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {pool.submit(collect_instance, config, iid, seeds, out): iid
+            futures = {pool.submit(collect_instance, config, iid, seeds, out,
+                                   args.action_noise): iid
                        for iid in todo}
             for fut in as_completed(futures):
                 records[futures[fut]] = fut.result()

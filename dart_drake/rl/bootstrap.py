@@ -14,8 +14,10 @@ run finds them done in its checkpoint):
    rewards keep the r_MPR of the collection-time (initial) planner's MPO: a small
    shaping term, not recomputed.
 2. **Behaviour cloning**: ``bc_updates`` steps of the actor's denoising loss (Eq. 10,
-   the same loss the online phase uses) on the demos' actions; the LTL encoder steps
-   with it (``bootstrap/bc_loss``).
+   the same loss the online phase uses) on the oracle's actions (the labels: with
+   ``collect_demos.py --action-noise`` the executed actions were disturbed, the labels
+   are the oracle's corrections; the critic learns from the executed ones); the LTL
+   encoder steps with it (``bootstrap/bc_loss``).
 3. **Critic warm start**, ``mc`` (default): both critics regress the discounted
    Monte-Carlo return G_t = Σ_k γ^k r_{t+k} of the demo transitions; the target critic
    is then a copy. Why not TD with the actor fixed: the kept episodes all *terminate*
@@ -72,9 +74,12 @@ class DemoSet:
     @classmethod
     def from_arrays(cls, specs: dict, act_dim: int, obs: dict, next_obs: dict,
                     actions: np.ndarray, rewards: np.ndarray, terminated: np.ndarray,
-                    episode: np.ndarray, gamma: float, episodes: list[dict]) -> DemoSet:
+                    episode: np.ndarray, gamma: float, episodes: list[dict],
+                    labels: np.ndarray | None = None) -> DemoSet:
         """Transitions in episode order (``episode`` (T,) non-decreasing ids 0..E−1);
-        ``episodes[e]``: {"instance", "cloud" (ObjectCloud | None), "dgt" (3,) | None}."""
+        ``episodes[e]``: {"instance", "cloud" (ObjectCloud | None), "dgt" (3,) | None}.
+        ``actions`` are the executed ones (the critic's); ``labels`` the oracle's (the
+        denoiser's targets, the buffer's ``policy_actions``), default the same."""
         n = len(actions)
         if n == 0:
             raise ValueError("no demonstration transitions (every oracle episode failed?)")
@@ -82,6 +87,10 @@ class DemoSet:
             raise ValueError("demo actions must lie in [-1, 1]")
         buf = ReplayBuffer(n, specs, act_dim, max_gib=64.0)
         buf.add(obs, actions, rewards, next_obs, terminated)
+        if labels is not None:
+            if np.abs(labels).max() > 1.0 + 1e-6:
+                raise ValueError("demo labels must lie in [-1, 1]")
+            buf.policy_actions[:n] = labels
         return cls(buf, np.asarray(episode), discounted_returns(rewards, episode, gamma),
                    episodes)
 
@@ -128,6 +137,7 @@ def load_demos(path: str, specs: dict, act_dim: int, gamma: float,
         for key in (*[f"obs.{k}" for k in specs], *[f"next_obs.{k}" for k in specs],
                     "actions", "rewards", "terminated"):
             parts.setdefault(key, []).append(sh[key])
+        parts.setdefault("labels", []).append(sh.get("labels", sh["actions"]))
         parts.setdefault("episode", []).append(sh["episode"] + offset)
         for e in range(len(sh["ep.seed"])):
             cloud = (ObjectCloud(sh["ep.points"][e], sh["ep.part"][e], sh["ep.candidates"][e])
@@ -140,7 +150,7 @@ def load_demos(path: str, specs: dict, act_dim: int, gamma: float,
     demos = DemoSet.from_arrays(
         specs, act_dim, {k: cat[f"obs.{k}"] for k in specs},
         {k: cat[f"next_obs.{k}"] for k in specs}, cat["actions"], cat["rewards"],
-        cat["terminated"], cat["episode"], gamma, episodes)
+        cat["terminated"], cat["episode"], gamma, episodes, cat["labels"])
     return demos, manifest
 
 
@@ -203,7 +213,8 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
     for k in range(updates):
         b = demos.sample(batch_size, rng)
         o = agent.encoder(to_tensors(b["obs"], agent.device_))
-        act = torch.as_tensor(b["actions"], dtype=torch.float32, device=agent.device_)
+        act = torch.as_tensor(b["policy_actions"], dtype=torch.float32,
+                              device=agent.device_)
         loss = agent.actor.loss(act, o if agent.encoder_opt is not None else o.detach(),
                                 agent.generator)
         agent.actor_opt.zero_grad(set_to_none=True)

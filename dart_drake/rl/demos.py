@@ -41,12 +41,26 @@ MANIFEST_FORMAT = "dart_drake.demos/1"
 
 
 class RecordingEnv(gym.Wrapper):
-    """Keeps the observations, actions (clipped to [−1, 1]; ``clipped`` counts the
-    out-of-range entries), rewards, flags and contact sums of one episode."""
+    """Keeps the observations, the oracle's actions (``labels``, clipped to [−1, 1];
+    ``clipped`` counts the out-of-range entries), the executed actions (``actions``:
+    the labels plus N(0, ``action_noise``²) noise when > 0, clipped; seeded by the
+    episode seed), rewards, flags and contact sums of one episode.
+
+    The noise is DART-style disturbance injection (Laskey et al. 2017, "DART: Noise
+    Injection for Robust Imitation Learning"): the closed-loop oracle corrects the
+    disturbed states and the labels are its corrections, so the cloned policy sees the
+    states its own errors lead to."""
+
+    def __init__(self, env, action_noise: float = 0.0) -> None:
+        super().__init__(env)
+        if not action_noise >= 0:
+            raise ValueError(f"action_noise must be >= 0, got {action_noise!r}")
+        self.action_noise = float(action_noise)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
-        self.obs, self.actions, self.rewards = [obs], [], []
+        self._rng = np.random.default_rng([int(kwargs.get("seed") or 0), 7919])
+        self.obs, self.actions, self.labels, self.rewards = [obs], [], [], []
         self.terminated, self.truncated, self.infos = [], [], []
         self.first_info = info
         self.clipped = 0
@@ -57,6 +71,9 @@ class RecordingEnv(gym.Wrapper):
         a = np.asarray(action, np.float64).reshape(-1)
         self.clipped += int(np.sum(np.abs(a) > 1.0))
         a = np.clip(a, -1.0, 1.0)
+        self.labels.append(a.astype(np.float32))
+        if self.action_noise > 0:
+            a = np.clip(a + self.action_noise * self._rng.standard_normal(a.shape), -1.0, 1.0)
         obs, reward, term, trunc, info = self.env.step(a)
         self.obs.append(obs)
         self.actions.append(a.astype(np.float32))
@@ -79,10 +96,12 @@ def _stack(rows: list[dict]) -> dict:
     return {k: np.stack([np.asarray(r[k]) for r in rows]) for k in rows[0]}
 
 
-def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path) -> dict:
+def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path,
+                     action_noise: float = 0.0) -> dict:
     """Run the oracle on ``instance_id`` for each seed and write its shard (module
     docstring); ``config`` is the TrainConfig whose env/encoder/planner the demos use.
-    Returns the shard's record (also written as ``<shard>.json``)."""
+    ``action_noise``: :class:`RecordingEnv`'s disturbance. Returns the shard's record
+    (also written as ``<shard>.json``)."""
     import torch
 
     from dart_drake.envs.dart_env import DartEnv
@@ -98,11 +117,12 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     encoder = build_agent(config).encoder.eval()
     planner = ContactPlanner(config.contact_planner) if config.planner == "affordance" \
         else None
-    env = RecordingEnv(DartEnv(config=env_cfg))
+    env = RecordingEnv(DartEnv(config=env_cfg), action_noise)
     if planner is not None:
         env.unwrapped.set_mpo_provider(planner.mpo_provider(env_cfg.num_points))
     cloud_planner = planner or ContactPlanner(config.contact_planner)
-    trans: dict[str, list] = {k: [] for k in ("obs", "next_obs", "actions", "rewards",
+    trans: dict[str, list] = {k: [] for k in ("obs", "next_obs", "actions", "labels",
+                                              "rewards",
                                               "terminated", "truncated", "episode")}
     eps: dict[str, list] = {k: [] for k in ("seed", "length", "return", "dgt", "contacts",
                                             "has_cloud", "points", "part", "candidates",
@@ -121,6 +141,7 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
             trans["obs"].append({k: v[:T] for k, v in stored.items()})
             trans["next_obs"].append({k: v[1:] for k, v in stored.items()})
             trans["actions"].append(np.stack(env.actions))
+            trans["labels"].append(np.stack(env.labels))
             trans["rewards"].append(np.asarray(env.rewards, np.float32))
             trans["terminated"].append(np.asarray(env.terminated, bool))
             trans["truncated"].append(np.asarray(env.truncated, bool))
@@ -148,7 +169,7 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
         for part in ("obs", "next_obs"):
             for k in trans[part][0]:
                 arrays[f"{part}.{k}"] = np.concatenate([d[k] for d in trans[part]])
-        for k in ("actions", "rewards", "terminated", "truncated", "episode"):
+        for k in ("actions", "labels", "rewards", "terminated", "truncated", "episode"):
             arrays[k] = np.concatenate(trans[k])
         for k, v in eps.items():
             arrays[f"ep.{k}"] = np.asarray(v)
@@ -157,6 +178,7 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     np.savez_compressed(tmp, **arrays)
     os.replace(tmp, out / f"{name}.npz")
     record = {"instance": instance_id, "seeds": [int(s) for s in seeds],
+              "action_noise": float(action_noise),
               "successes": len(eps["seed"]), "failed": failed,
               "transitions": int(sum(eps["length"])), "clipped_action_entries": clipped,
               "episodes_without_contacts": int(sum(c == 0 for c in eps["contacts"])),
@@ -200,6 +222,7 @@ def write_manifest(out: str | Path, config, records: list[dict], seed: int,
         "commit": commit, "command": command, "family": config.env.family,
         "split": config.env.split, "seed": int(seed),
         "episodes_per_instance": int(episodes_per_instance),
+        "action_noise": records[0]["action_noise"] if records else 0.0,
         "instances": [r["instance"] for r in records], "episodes": episodes,
         "successful_episodes": succ, "failed_episodes": episodes - succ,
         "success_rate": succ / episodes if episodes else 0.0,

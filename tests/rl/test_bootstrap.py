@@ -2,6 +2,7 @@
 Monte-Carlo returns, BC moves the actor to the demos' actions, the MC critic fits the
 returns, mixed batches never rewrite the demos' actions, the config is off by default."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
@@ -95,3 +96,37 @@ def test_bootstrap_off_by_default_and_validated():
         BootstrapConfig(demo_share=1.0)
     with pytest.raises(ValueError, match="critic_warm_start"):
         BootstrapConfig(critic_warm_start="td")
+
+
+class _EchoEnv(gym.Env):
+    """A minimal env: the observation is the last executed action."""
+
+    observation_space = gym.spaces.Box(-1, 1, (3,))
+    action_space = gym.spaces.Box(-1, 1, (3,))
+
+    def reset(self, seed=None, options=None):
+        return {"a": np.zeros(3)}, {}
+
+    def step(self, a):
+        return {"a": np.array(a)}, 0.0, False, False, {"functional_contact_count": 1,
+                                                      "functional_contact_sum_B": a}
+
+
+
+def test_recording_env_labels_clean_actions_and_disturbs_the_executed_ones():
+    from dart_drake.rl.demos import RecordingEnv
+
+    runs = []
+    for _ in range(2):
+        env = RecordingEnv(_EchoEnv(), action_noise=0.3)
+        env.reset(seed=5)
+        for a in ([0.2, 1.5, -0.1], [0.0, 0.0, 0.0]):
+            env.step(np.array(a))
+        runs.append(env)
+    a, b = runs
+    np.testing.assert_allclose(a.labels[0], [0.2, 1.0, -0.1])  # clipped oracle action
+    assert a.clipped == 1
+    np.testing.assert_array_equal(a.actions[1], b.actions[1])  # seeded by the episode
+    assert np.abs(a.actions[1] - a.labels[1]).max() > 0.01  # disturbed
+    np.testing.assert_allclose(a.obs[2]["a"], a.actions[1])  # the executed one was sent
+    assert np.abs(np.stack(a.actions)).max() <= 1.0
