@@ -1,0 +1,65 @@
+# Oracle-bootstrapped DART (dart_bootstrap) on Bucket: PRIVILEGED demonstrations
+# of the scripted oracle, planner pretraining + BC + critic warm start, then online DART
+# with the demos in every batch (dart_drake/rl/bootstrap.py, docs/rl.md). Not the
+# paper's method: configs/dart/ learns without demonstrations.
+# 1. demos:  python scripts/collect_demos.py --config configs/dart_bootstrap/bucket.yaml \
+#              --episodes-per-instance 10 --seed 0 --action-noise 0.1 \
+#              --out runs/demos/bucket --workers 2
+# 2. train:  python scripts/train.py --config configs/dart_bootstrap/bucket.yaml \
+#              --out runs/dart_bootstrap_bucket
+# Schema: dart_drake.rl.config.TrainConfig (yaml_load_typed; unknown keys are errors).
+env:
+  family: bucket
+  split: seen
+  instruction_set: full
+encoder:
+  pointnet: results/pretrain/segmentation/best.pt   # frozen; features stored at collection
+  finetune_pointnet: false
+  ltl: transformer
+dart:
+  diffusion_steps: 5
+  variance: beta
+  action_steps: 10
+  action_lr: 0.003     # not DIPO's 0.03: docs/rl.md "Oracle-bootstrapped DART"
+planner: affordance
+bootstrap:
+  enabled: true
+  demos: runs/demos/bucket
+  bc_updates: 20000
+  bc_batch_size: 256
+  critic_warm_start: mc
+  critic_updates: 2000
+  planner_rounds: 10
+  demo_share: 0.25
+  improve_demo_actions: false
+  eval_after_bc: true
+env_steps: 80000
+workers: 2
+backend: local
+warmup_steps: 2000     # the bootstrapped policy acts; the first online update after it
+utd: 0.0625
+batch_size: 256
+buffer_capacity: 200000
+eval_every: 0          # the BC-only and the final in-loop evaluations (1 episode/instance)
+eval_episodes_per_instance: 1
+checkpoint_every: 10000
+log_every: 1000
+seed: 0
+reason: >-
+  Budget for ~1 h of wall time on this 2-core machine, from a short nice'd measurement
+  on Laptop (2026-12-16, load average 3.1-3.6 from other jobs): oracle demo collection
+  68.8 env steps/s with 2 workers (4291 steps of 33 episodes, 124.7 s of worker
+  time); BC 13.4 ms and MC critic 15.0 ms per batch-256 update; planner
+  pretraining (33 episodes, 10 rounds) ~15 s; evaluation 59 env steps/s in one
+  process; online dart_bootstrap training 34 env steps/s (2 workers, utd 1/16,
+  batch 256, 10 action steps, 184 ms per update). bucket: 11 seen instances x 10
+  episodes ~ 23.5k oracle steps (results/oracle.md: seen success 1.000,
+  213.7 steps per success) ~ 5.7 min; BC 20000 + critic 2000 updates ~
+  5.2 min; BC-only and final evaluations (19 instances x 1 episode,
+  <= 250 steps) <= 2.7 min; start-up ~1 min; the rest at 90 % of the measured
+  training rate -> 80000 online env steps (39 min). Estimate
+  54 min in all. bc_updates 20000: on 33 Laptop demos (noise 0.1) BC alone solved 0/4
+  seen episodes after 4000 updates and 1/4 after 12000 (loss still falling).
+  action_lr 0.003: on the toy task DART's 0.03 destroyed the
+  bootstrapped policy within 500 env steps of the first update, 0.003 kept it (docs/rl.md).
+  The 20-episode evaluation (scripts/evaluate.py) is extra.
