@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# One family's oracle-bootstrapped DART run (dart_bootstrap; PRIVILEGED demonstrations):
+# demos -> training -> curve [-> 20-episode evaluation on seen and unseen].
+# Usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]    (EVAL=1 also evaluates)
+# Every step resumes: finished demo shards are skipped, an existing checkpoint is resumed.
+# The demo settings below must match the header of configs/dart_bootstrap/FAMILY.yaml.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+fam=${1:?usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]}
+out=${2:-runs/dart_bootstrap_${fam}}
+cfg=configs/dart_bootstrap/${fam}.yaml
+py=${PYTHON:-.venv/bin/python}
+[ -f "$cfg" ] || { echo "no config $cfg" >&2; exit 2; }
+demos=$($py -c "from dart_drake.rl.config import load_train_config as l; print(l('$cfg').bootstrap.demos)")
+start=$(date +%s)
+$py scripts/collect_demos.py --config "$cfg" --episodes-per-instance 10 --seed 0 \
+    --action-noise 0.1 --out "$demos" --workers 2
+resume=()
+[ -f "$out/checkpoints/last.pt" ] && resume=(--resume)
+$py scripts/train.py --config "$cfg" --out "$out" "${resume[@]}"
+$py scripts/plot_training.py --run "$out"
+echo "demos + training: $(( $(date +%s) - start )) s wall" | tee "$out/wall_time.txt"
+if [ "${EVAL:-0}" = 1 ]; then
+    $py scripts/evaluate.py --checkpoint "$out/checkpoints/last.pt" --split both \
+        --episodes-per-instance 20 --out "$out/eval.json"
+fi
