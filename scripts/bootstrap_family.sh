@@ -3,7 +3,7 @@
 # demos -> training -> curve [-> 20-episode evaluation on seen and unseen].
 # Usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]    (EVAL=1 also evaluates)
 # Every step resumes: finished demo shards are skipped, an existing checkpoint is resumed.
-# The demo settings below must match the header of configs/dart_bootstrap/FAMILY.yaml.
+# Demo episodes and noise: the config's bootstrap section.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fam=${1:?usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]}
@@ -13,8 +13,7 @@ py=${PYTHON:-.venv/bin/python}
 [ -f "$cfg" ] || { echo "no config $cfg" >&2; exit 2; }
 demos=$($py -c "from dart_drake.rl.config import load_train_config as l; print(l('$cfg').bootstrap.demos)")
 start=$(date +%s)
-$py scripts/collect_demos.py --config "$cfg" --episodes-per-instance 10 --seed 0 \
-    --action-noise 0.1 --out "$demos" --workers 2
+$py scripts/collect_demos.py --config "$cfg" --seed 0 --out "$demos" --workers 2
 resume=()
 [ -f "$out/checkpoints/last.pt" ] && resume=(--resume)
 $py scripts/train.py --config "$cfg" --out "$out" "${resume[@]}"

@@ -11,8 +11,8 @@ dart_drake/rl/demos.py.
 Examples:
   python scripts/collect_demos.py --family laptop --split seen --episodes-per-instance 10 \\
       --seed 0 --out runs/demos/laptop --workers 2
-  python scripts/collect_demos.py --config configs/dart_bootstrap/laptop.yaml \\
-      --episodes-per-instance 10 --out runs/demos/laptop
+  python scripts/collect_demos.py --config configs/dart_bootstrap/laptop.yaml --workers 2
+      # (episodes, noise and OUT from the config's bootstrap section)
   python scripts/collect_demos.py --test    # 1 instance, 1 episode, into a temp dir
 """
 
@@ -53,20 +53,22 @@ def main(argv: list[str] | None = None) -> int:
                    help="object family (default: the --config's env.family)")
     p.add_argument("--split", choices=("seen", "unseen"), default="seen",
                    help="instances to collect on (default seen: the training split)")
-    p.add_argument("--episodes-per-instance", type=int, default=10,
-                   help="oracle episodes per instance, seeds SEED..SEED+N-1 (default 10)")
+    p.add_argument("--episodes-per-instance", type=int, default=None,
+                   help="oracle episodes per instance, seeds SEED..SEED+N-1 (default: the "
+                        "config's bootstrap.demo_episodes_per_instance, 10 without one)")
     p.add_argument("--seed", type=int, default=0,
                    help="first episode seed (default 0; training uses its own seeds)")
-    p.add_argument("--out", default=None, help="output directory (manifest.json, shards/)")
+    p.add_argument("--out", default=None, help="output directory (manifest.json, shards/; "
+                   "default: the config's bootstrap.demos)")
     p.add_argument("--workers", type=int, default=1,
                    help="parallel worker processes, one instance at a time each (default 1)")
     p.add_argument("--config", default=None,
                    help="TrainConfig YAML whose env/encoder/planner the demos are stored "
                         "with (default configs/dart_bootstrap/<family>.yaml)")
-    p.add_argument("--action-noise", type=float, default=0.0,
+    p.add_argument("--action-noise", type=float, default=None,
                    help="std of Gaussian noise added to the EXECUTED actions (DART-style "
                         "disturbance injection; the oracle's clean actions are the labels; "
-                        "default 0)")
+                        "default: the config's bootstrap.demo_action_noise, 0 without one)")
     p.add_argument("--max-instances", type=int, default=0,
                    help="only the split's first N instances (0 = all)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar (for logs)")
@@ -77,15 +79,21 @@ def main(argv: list[str] | None = None) -> int:
         args.family = args.family or "laptop"
         args.episodes_per_instance, args.max_instances = 1, 1
         args.out = args.out or tempfile.mkdtemp(prefix="dart_demos_")
+    if args.family is None and args.config is None:
+        p.error("--family or --config is required")
+    config = resolve_config(args)
+    if args.episodes_per_instance is None:
+        args.episodes_per_instance = config.bootstrap.demo_episodes_per_instance
+    if args.action_noise is None:
+        args.action_noise = config.bootstrap.demo_action_noise
     if args.out is None:
-        p.error("--out is required (or --test)")
+        args.out = config.bootstrap.demos or None
+    if args.out is None:
+        p.error("--out is required (or --test, or a config with bootstrap.demos)")
     if args.episodes_per_instance < 1 or args.workers < 1 or args.seed < 0 \
             or not args.action_noise >= 0:
         p.error("--episodes-per-instance and --workers must be >= 1, --seed and "
                 "--action-noise >= 0")
-    if args.family is None and args.config is None:
-        p.error("--family or --config is required")
-    config = resolve_config(args)
     ids = config.env.instance_ids()
     if args.max_instances:
         ids = ids[:args.max_instances]

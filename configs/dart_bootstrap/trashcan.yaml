@@ -2,9 +2,9 @@
 # of the scripted oracle, planner pretraining + BC + critic warm start, then online DART
 # with the demos in every batch (dart_drake/rl/bootstrap.py, docs/rl.md). Not the
 # paper's method: configs/dart/ learns without demonstrations.
+# All in one: scripts/bootstrap_family.sh trashcan    (EVAL=1: + 20-episode evaluation)
 # 1. demos:  python scripts/collect_demos.py --config configs/dart_bootstrap/trashcan.yaml \
-#              --episodes-per-instance 10 --seed 0 --action-noise 0.1 \
-#              --out runs/demos/trashcan --workers 2
+#              --seed 0 --workers 2    (episodes, noise, OUT: the bootstrap section)
 # 2. train:  python scripts/train.py --config configs/dart_bootstrap/trashcan.yaml \
 #              --out runs/dart_bootstrap_trashcan
 # Schema: dart_drake.rl.config.TrainConfig (yaml_load_typed; unknown keys are errors).
@@ -25,6 +25,8 @@ planner: affordance
 bootstrap:
   enabled: true
   demos: runs/demos/trashcan
+  demo_episodes_per_instance: 20
+  demo_action_noise: 0.1   # DART-style disturbance of the executed actions
   bc_updates: 20000
   bc_batch_size: 256
   critic_warm_start: mc
@@ -33,7 +35,7 @@ bootstrap:
   demo_share: 0.25
   improve_demo_actions: false
   eval_after_bc: true
-env_steps: 85000
+env_steps: 75000
 workers: 2
 backend: local
 warmup_steps: 2000     # the bootstrapped policy acts; the first online update after it
@@ -49,17 +51,19 @@ reason: >-
   Budget for ~1 h of wall time on this 2-core machine, from a short nice'd measurement
   on Laptop (2026-12-16, load average 3.1-3.6 from other jobs): oracle demo collection
   68.8 env steps/s with 2 workers (4291 steps of 33 episodes, 124.7 s of worker
-  time); BC 13.4 ms and MC critic 15.0 ms per batch-256 update; planner
+  time); BC 16.0 ms (20000 updates in 320 s) and MC critic 15.0 ms per batch-256 update; planner
   pretraining (33 episodes, 10 rounds) ~15 s; evaluation 59 env steps/s in one
   process; online dart_bootstrap training 34 env steps/s (2 workers, utd 1/16,
-  batch 256, 10 action steps, 184 ms per update). trashcan: 11 seen instances x 10
-  episodes ~ 16.3k oracle steps (results/oracle.md: seen success 0.991,
-  146.8 steps per success) ~ 3.9 min; BC 20000 + critic 2000 updates ~
-  5.2 min; BC-only and final evaluations (17 instances x 1 episode,
+  batch 256, 10 action steps, 184 ms per update). trashcan: 11 seen instances x 20
+  episodes ~ 32.5k oracle steps (results/oracle.md: seen success 0.991,
+  146.8 steps per success) ~ 7.9 min; BC 20000 + critic 2000 updates ~
+  6.1 min; BC-only and final evaluations (17 instances x 1 episode,
   <= 250 steps) <= 2.4 min; start-up ~1 min; the rest at 90 % of the measured
-  training rate -> 85000 online env steps (42 min). Estimate
-  54 min in all. bc_updates 20000: on 33 Laptop demos (noise 0.1) BC alone solved 0/4
-  seen episodes after 4000 updates and 1/4 after 12000 (loss still falling).
+  training rate -> 75000 online env steps (37 min). Estimate
+  54 min in all. bc_updates 20000 and 20 demos per instance: on 33 Laptop demos
+  (noise 0.1) BC alone solved 0/4 seen episodes after 4000 updates, 1/4 after 12000 and
+  1/6 after 20000 (0 unseen) while fitting its training actions: more demos are the
+  lever, and a demo step costs half an online step.
   action_lr 0.003: on the toy task DART's 0.03 destroyed the
   bootstrapped policy within 500 env steps of the first update, 0.003 kept it (docs/rl.md).
   The 20-episode evaluation (scripts/evaluate.py) is extra.

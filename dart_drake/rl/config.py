@@ -152,6 +152,8 @@ class BootstrapConfig:
       enabled: run the bootstrap phases before Algorithm 1 and mix the demos into its
         batches. Every result of such a run used privileged (oracle) demonstrations.
       demos: the directory ``scripts/collect_demos.py`` wrote (manifest.json + shards).
+      demo_episodes_per_instance, demo_action_noise: ``collect_demos.py``'s defaults for
+        this config (``--episodes-per-instance``, ``--action-noise``).
       bc_updates, bc_batch_size: behaviour cloning: denoising-loss (Eq. 10) steps of the
         actor and the LTL encoder on the demos' actions.
       critic_warm_start: ``mc``: regress both critics on the demos' discounted
@@ -172,6 +174,8 @@ class BootstrapConfig:
 
     enabled: bool = False
     demos: str = ""
+    demo_episodes_per_instance: int = 10
+    demo_action_noise: float = 0.0
     bc_updates: int = 2000
     bc_batch_size: int = 256
     critic_warm_start: str = "mc"
@@ -190,7 +194,10 @@ class BootstrapConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"bootstrap.{name} must be an int >= 0, got {v!r}")
-        for name in ("bc_batch_size", "log_every"):
+        if not self.demo_action_noise >= 0:
+            raise ValueError(f"bootstrap.demo_action_noise must be >= 0, got "
+                             f"{self.demo_action_noise!r}")
+        for name in ("bc_batch_size", "log_every", "demo_episodes_per_instance"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ValueError(f"bootstrap.{name} must be a positive int, got {v!r}")

@@ -130,3 +130,19 @@ def test_recording_env_labels_clean_actions_and_disturbs_the_executed_ones():
     assert np.abs(a.actions[1] - a.labels[1]).max() > 0.01  # disturbed
     np.testing.assert_allclose(a.obs[2]["a"], a.actions[1])  # the executed one was sent
     assert np.abs(np.stack(a.actions)).max() <= 1.0
+
+
+def test_every_family_has_a_bootstrap_config_with_its_budget():
+    from pathlib import Path
+
+    from dart_drake.families import family_names
+
+    root = Path(__file__).resolve().parents[2] / "configs" / "dart_bootstrap"
+    for fam in ("toilet", "faucet", "laptop", "trashcan", "dispenser", "box", "bucket",
+                "drawer"):
+        assert fam in family_names()
+        c = load_train_config(filename=str(root / f"{fam}.yaml"))
+        b = c.bootstrap
+        assert c.env.family == fam and b.enabled and b.demos == f"runs/demos/{fam}"
+        assert b.bc_updates > 0 and b.critic_updates > 0 and c.env_steps > 0
+        assert b.demo_episodes_per_instance > 0 and "min" in c.reason
