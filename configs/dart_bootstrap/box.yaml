@@ -12,6 +12,9 @@ env:
   family: box
   split: seen
   instruction_set: full
+  reward:              # DART's reward: r_env (DexArt's dense terms) + r_MPR + the TL-MDP bonus
+    mpr_weight: 1.0
+    ltl_reward: true
 encoder:
   pointnet: results/pretrain/segmentation/best.pt   # frozen; features stored at collection
   finetune_pointnet: false

@@ -125,6 +125,11 @@ def load_demos(path: str, specs: dict, act_dim: int, gamma: float,
             if got[key] != expect[key]:
                 raise ValueError(f"demos {path}: {key} {got[key]!r} differs from the run's "
                                  f"{expect[key]!r}; collect them with this config")
+        # the stored rewards feed the critic's warm start: they must be the run's
+        if got["env"].get("reward") != expect["env"]["reward"]:
+            raise ValueError(f"demos {path}: reward {got['env'].get('reward')!r} differs from "
+                             f"the run's {expect['env']['reward']!r}; collect them with "
+                             "this config")
     if not shards:
         raise ValueError(f"demos {path}: no successful episode")
     parts: dict[str, list] = {}

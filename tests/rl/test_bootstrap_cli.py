@@ -11,9 +11,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 
+from dart_drake.rl.bootstrap import load_demos
 from dart_drake.rl.config import load_train_config, smoke_overrides
+from dart_drake.rl.demos import demo_settings
 from dart_drake.rl.loop import train
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -80,3 +83,10 @@ def test_collect_train_resume_evaluate(tmp_path):
                         cwd=ROOT)
     assert ev.returncode == 0, ev.stderr
     assert json.loads(out.read_text())["splits"]["seen"]["episodes"][0]["steps"] == 6
+
+    # demos collected under another reward would feed the critic wrong returns: refused
+    other = load_train_config(filename=str(CONFIG))
+    smoke_overrides(other)
+    other.env.reward.mpr_weight = 0.0
+    with pytest.raises(ValueError, match="reward"):
+        load_demos(str(demos), {}, 26, 0.99, expect=demo_settings(other))
