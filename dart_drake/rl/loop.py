@@ -293,8 +293,14 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
         if bar is not None:
             bar.close()
         log.close()
-        env.close(**({"terminate": True} if stop["signal"] is not None
-                     and hasattr(env, "step_async") else {}))
+        try:
+            env.close(**({"terminate": True} if stop["signal"] is not None
+                         and hasattr(env, "step_async") else {}))
+        except (EOFError, BrokenPipeError, ConnectionError):
+            # a signal sent to the whole process group (``timeout``, Ctrl-C in a shell)
+            # reaches the workers too; their pipes are gone, the checkpoint is written
+            if stop["signal"] is None:
+                raise
     bmetrics = {} if boot_state is None else boot_state["metrics"]
     return {"env_steps": env_steps, "updates": updates, "stopped_by_signal": stop["signal"],
             **{k: v for k, v in bmetrics.items() if k.startswith("eval/bc_")},

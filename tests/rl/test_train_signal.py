@@ -1,12 +1,14 @@
 """scripts/train.py on SIGTERM: stops, writes the checkpoint atomically, exits 0."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import pytest
 import torch
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -24,13 +26,16 @@ log_every: 4
 """
 
 
-def test_sigterm_checkpoints_and_exits_cleanly(tmp_path):
+@pytest.mark.parametrize("group", [False, True], ids=["main-process", "process-group"])
+def test_sigterm_checkpoints_and_exits_cleanly(tmp_path, group):
+    """``group``: the signal goes to the whole process group, workers included, as
+    ``timeout -s TERM`` and a shell's Ctrl-C send it."""
     (tmp_path / "c.yaml").write_text(CONFIG)
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "train.py"), "--config",
                              str(tmp_path / "c.yaml"), "--out", str(out), "--no-progress"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            cwd=ROOT)
+                            cwd=ROOT, start_new_session=group)
     try:
         deadline = time.time() + 300
         while time.time() < deadline:  # wait until updates have been logged
@@ -39,7 +44,10 @@ def test_sigterm_checkpoints_and_exits_cleanly(tmp_path):
                 break
             assert proc.poll() is None, proc.communicate()
             time.sleep(0.5)
-        proc.send_signal(signal.SIGTERM)
+        if group:
+            os.killpg(proc.pid, signal.SIGTERM)
+        else:
+            proc.send_signal(signal.SIGTERM)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
