@@ -146,13 +146,17 @@ def advance_split(prof: cProfile.Profile, steps: int) -> dict:
                                   sorted(systems.items(), key=lambda kv: -kv[1])}}
 
 
-def bench_physics(env, X_WO, targets, warmup: int) -> list[float]:
-    station = build_station(env.privileged().scenario)
+def replay_physics(station, X_WO, targets: list, skip: int, render: bool = False
+                   ) -> list[float]:
+    """Seconds per ``AdvanceTo`` of the bare ``station`` fed ``targets`` (one control step
+    each, the first ``skip`` unrecorded); ``render``: a depth + label frame after each
+    step, outside the timed region."""
     sim = Simulator(station.diagram)
     ctx = sim.get_mutable_context()
     set_object_pose(station, station.plant.GetMyMutableContextFromRoot(ctx), X_WO)
     arm_in = station.diagram.GetInputPort("arm.desired_state")
     hand_in = station.diagram.GetInputPort("hand.desired_state")
+    frames = [station.diagram.GetOutputPort(f"camera.{n}_image") for n in ("depth", "label")]
     arm_in.FixValue(ctx, targets[0][0])
     hand_in.FixValue(ctx, targets[0][1])
     sim.Initialize()
@@ -162,9 +166,16 @@ def bench_physics(env, X_WO, targets, warmup: int) -> list[float]:
         hand_in.FixValue(ctx, hand)
         t = time.perf_counter()
         sim.AdvanceTo((k + 1) * CONTROL_PERIOD)
-        if k >= warmup:
+        if k >= skip:
             out.append(time.perf_counter() - t)
+        if render:
+            for port in frames:
+                port.Eval(ctx)
     return out
+
+
+def bench_physics(env, X_WO, targets, warmup: int) -> list[float]:
+    return replay_physics(build_station(env.privileged().scenario), X_WO, targets, warmup)
 
 
 def profile_top(env, actions: np.ndarray, n: int = 12) -> list[dict]:

@@ -16,46 +16,14 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from pathlib import Path
 
-from pydrake.systems.analysis import Simulator
-
 from dart_drake.bench import emit, machine_info
-from dart_drake.systems.command import CONTROL_PERIOD
-from dart_drake.systems.settable_pose import set_object_pose
 from dart_drake.systems.station import build_station
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from env import decomposed_run  # noqa: E402  (the benchmark beside this one)
+from env import decomposed_run, replay_physics  # noqa: E402  (the benchmark beside this one)
 from env_workload import make_env, workload_actions  # noqa: E402
-
-
-def replay(station, X_WO, targets: list, render: bool, skip: int = 3) -> list[float]:
-    """Per-step AdvanceTo seconds of one replay of ``targets``."""
-    sim = Simulator(station.diagram)
-    ctx = sim.get_mutable_context()
-    set_object_pose(station, station.plant.GetMyMutableContextFromRoot(ctx), X_WO)
-    arm_in = station.diagram.GetInputPort("arm.desired_state")
-    hand_in = station.diagram.GetInputPort("hand.desired_state")
-    depth = station.diagram.GetOutputPort("camera.depth_image")
-    label = station.diagram.GetOutputPort("camera.label_image")
-    arm_in.FixValue(ctx, targets[0][0])
-    hand_in.FixValue(ctx, targets[0][1])
-    sim.Initialize()
-    out = []
-    for k, (arm, hand) in enumerate(targets):
-        arm_in.FixValue(ctx, arm)
-        hand_in.FixValue(ctx, hand)
-        t = time.perf_counter()
-        sim.AdvanceTo((k + 1) * CONTROL_PERIOD)
-        dt = time.perf_counter() - t
-        if render:
-            depth.Eval(ctx)
-            label.Eval(ctx)
-        if k >= skip:
-            out.append(dt)
-    return out
 
 
 def bench_family(family: str, steps: int, rounds: int) -> dict:
@@ -68,7 +36,7 @@ def bench_family(family: str, steps: int, rounds: int) -> dict:
     samples: dict[bool, list[float]] = {False: [], True: []}
     for _ in range(rounds):
         for render in (False, True):
-            samples[render] += replay(station, X_WO, targets, render)
+            samples[render] += replay_physics(station, X_WO, targets, 3, render)
     bare, rendered = (statistics.median(samples[r]) for r in (False, True))
     return {"family": family, "steps_per_round": len(targets), "rounds": rounds,
             "plant_step_median_ms": round(1e3 * bare, 3),

@@ -40,6 +40,14 @@ def seed_index(env_config: EnvConfig, split: str, instance_id: str) -> int:
     return len(ids) + zlib.crc32(instance_id.encode()) % 100_000
 
 
+def policy_factory(agent) -> Callable:
+    """``DartEnv(policy_factory=...)`` for the in-diagram path: a σ = 0
+    ``systems/policy_system.PolicySystem`` of ``agent`` per built diagram."""
+    from dart_drake.systems.policy_system import PolicySystem
+
+    return lambda: PolicySystem(agent, deterministic=True)
+
+
 def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray] | None,
                 instance_id: str, seed: int, record_actions: int = 0) -> dict:
     """One episode; ``act(obs, step)`` gives the action, or ``act=None``: the env's
@@ -86,13 +94,8 @@ def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_insta
     ``record_actions``: keep each episode's first N actions. ``meshcat``: show the
     episodes there (``DartEnv(meshcat=...)``)."""
     cfg = replace(env_config, split=split, instances=list(instances or []))
-    factory = None
-    if in_diagram:
-        from dart_drake.systems.policy_system import PolicySystem
-
-        def factory():
-            return PolicySystem(agent, deterministic=True)
-    env = DartEnv(config=cfg, mpo_provider=mpo_provider, policy_factory=factory,
+    env = DartEnv(config=cfg, mpo_provider=mpo_provider,
+                  policy_factory=policy_factory(agent) if in_diagram else None,
                   meshcat=meshcat)
     ids = cfg.instance_ids()
     if max_instances:

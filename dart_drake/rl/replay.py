@@ -9,7 +9,7 @@ from pathlib import Path
 from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.dart_env import DartEnv
 from dart_drake.envs.meshcat_view import frame_robot_and_object
-from dart_drake.rl.evaluation import action_seed, run_episode
+from dart_drake.rl.evaluation import action_seed, policy_factory, run_episode
 
 
 def record_replay(agent, env_config: EnvConfig, episode: dict, out: str | Path,
@@ -23,14 +23,8 @@ def record_replay(agent, env_config: EnvConfig, episode: dict, out: str | Path,
     meshcat = Meshcat()
     split = episode.get("split") or episode["instance"].split("/")[1]
     cfg = replace(env_config, split=split, instances=[episode["instance"]])
-    factory = None
-    if in_diagram:
-        from dart_drake.systems.policy_system import PolicySystem
-
-        def factory():
-            return PolicySystem(agent, deterministic=True)
     env = DartEnv(config=cfg, meshcat=meshcat, mpo_provider=mpo_provider,
-                  policy_factory=factory)
+                  policy_factory=policy_factory(agent) if in_diagram else None)
     seed = int(episode["seed"])
 
     def act(obs, step):
