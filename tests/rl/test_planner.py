@@ -1,7 +1,7 @@
-"""The contact planner (dart_drake.rl.planner) and the DGT contact positions
-(dart_drake.tasks.contacts): the success-weighted CP loss, predicted vs ground-truth
-object points on a real env frame, checkpoints, the env's MPO hook and an oracle
-episode's recorded contacts."""
+"""The contact planner (dart_drake.rl.planner): the success-weighted CP loss, predicted
+vs ground-truth object points on a real env frame, checkpoints, the env's MPO hook and
+the DGT contacts an oracle episode records (FunctionalContacts' own tests:
+tests/tasks/test_contacts.py)."""
 
 from __future__ import annotations
 
@@ -366,76 +366,4 @@ def test_provider_travels_to_a_rollout_worker():
         np.testing.assert_array_equal(obs["mpo"][0], first["mpo"])
     finally:
         envs.close()
-
-
-def _contact_scene(model: str):
-    """A palm sphere and a finger sphere pressed 4 mm into a welded "lid" box (the
-    functional part); a second welded box "rest" (not functional) at x = 1 m."""
-    from types import SimpleNamespace
-
-    from pydrake.geometry import (
-        AddCompliantHydroelasticProperties,
-        Box,
-        ProximityProperties,
-        Sphere,
-    )
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.plant import (
-        AddMultibodyPlantSceneGraph,
-        ContactModel,
-        CoulombFriction,
-    )
-    from pydrake.multibody.tree import SpatialInertia, UnitInertia
-    from pydrake.systems.framework import DiagramBuilder
-
-    b = DiagramBuilder()
-    plant, _ = AddMultibodyPlantSceneGraph(b, 0.0)
-    plant.set_contact_model({"point": ContactModel.kPoint,
-                             "hydroelastic": ContactModel.kHydroelastic}[model])
-    props = ProximityProperties()
-    AddCompliantHydroelasticProperties(0.01, 1e6, props)
-    props.AddProperty("material", "coulomb_friction", CoulombFriction(1.0, 1.0))
-    M = SpatialInertia(1.0, np.zeros(3), UnitInertia.SolidSphere(0.05))
-    bodies = {n: plant.AddRigidBody(n, M) for n in ("palm", "finger", "lid", "rest")}
-    for n in ("palm", "finger"):
-        plant.RegisterCollisionGeometry(bodies[n], RigidTransform(), Sphere(0.05), n, props)
-    for n, x in (("lid", 0.0), ("rest", 1.0)):
-        plant.RegisterCollisionGeometry(bodies[n], RigidTransform(), Box(0.2, 0.2, 0.02), n,
-                                        props)
-        plant.WeldFrames(plant.world_frame(), bodies[n].body_frame(),
-                         RigidTransform([x, 0.0, -0.01]))
-    plant.Finalize()
-    ctx = plant.GetMyMutableContextFromRoot(b.Build().CreateDefaultContext())
-    plant.SetFreeBodyPose(ctx, bodies["palm"], RigidTransform([0.03, -0.02, 0.046]))
-    plant.SetFreeBodyPose(ctx, bodies["finger"], RigidTransform([1.0, 0.0, 0.046]))
-    task = SimpleNamespace(plant=plant, palm_body=bodies["palm"],
-                           obj=SimpleNamespace(functional_bodies=[bodies["lid"]],
-                                               category="lidded"),
-                           _finger_of={bodies["finger"].index(): "ff"})
-    return task, ctx, bodies
-
-
-@pytest.mark.parametrize("model", ["point", "hydroelastic"])
-def test_functional_contacts_of_point_and_hydroelastic_contacts(model):
-    from pydrake.math import RigidTransform, RollPitchYaw
-
-    from dart_drake.tasks.contacts import FunctionalContacts
-
-    task, ctx, bodies = _contact_scene(model)
-    # palm on the lid: one contact, between the sphere's bottom and the lid's top face
-    pts = FunctionalContacts(task).points(ctx)
-    assert pts.shape == (1, 3)
-    np.testing.assert_allclose(pts[0, :2], [0.03, -0.02], atol=1e-6)
-    assert -0.004 <= pts[0, 2] <= 0.0
-    X_WB = RigidTransform(RollPitchYaw(0.1, 0.2, 0.3), [0.4, -0.5, 0.6])
-    np.testing.assert_allclose(X_WB.multiply(FunctionalContacts(task, X_WB).points(ctx).T).T,
-                               pts, atol=1e-12)
-    # the finger on the non-functional box counts for neither body set ...
-    assert len(FunctionalContacts(task, bodies="palm").points(ctx)) == 1
-    # ... until it touches the lid too: then only the "hand" set has it
-    task.plant.SetFreeBodyPose(ctx, bodies["finger"], RigidTransform([-0.05, 0.05, 0.046]))
-    assert len(FunctionalContacts(task).points(ctx)) == 2
-    assert len(FunctionalContacts(task, bodies="palm").points(ctx)) == 1
-    with pytest.raises(ValueError, match="'wrist'"):
-        FunctionalContacts(task, bodies="wrist")
 
