@@ -9,6 +9,7 @@ Examples:
   python scripts/evaluate.py --checkpoint C --instances laptop/unseen/000 \
       --episodes-per-instance 1 --record out/dart_laptop.html            # Meshcat replay
   python scripts/evaluate.py --checkpoint C --workers 2   # instances over 2 processes
+  python scripts/evaluate.py --checkpoint C --sigma 1     # the exploration chain (σ = 1)
   python scripts/evaluate.py --test      # an untrained agent, 1 instance, 1 short episode
 """
 
@@ -24,7 +25,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
-from dart_drake.rl.evaluation import evaluate_policy, success_table
+from dart_drake.rl.evaluation import evaluate_policy, set_eval_sigma, success_table
 from dart_drake.rl.loop import load_agent, load_planner, save_untrained
 from dart_drake.rl.parallel_eval import evaluate_parallel
 from dart_drake.rl.replay import record_replay
@@ -55,6 +56,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=1,
                    help="evaluate the instances in N processes (same seeds, same records; "
                         "default 1: in this process)")
+    p.add_argument("--sigma", type=float, default=None,
+                   help="σ of the actor's reverse chain (default: the checkpoint's "
+                        "deploy_sigma, the paper's 0; 1 = the exploration noise); "
+                        "seeded either way")
     p.add_argument("--no-progress", action="store_true",
                    help="no tqdm bar; print one line per episode instead (for logs)")
     p.add_argument("--test", action="store_true",
@@ -66,6 +71,8 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--episodes-per-instance must be >= 1, got {args.episodes_per_instance}")
     if args.workers < 1:
         p.error(f"--workers must be >= 1, got {args.workers}")
+    if args.sigma is not None and not args.sigma >= 0:
+        p.error(f"--sigma must be >= 0, got {args.sigma}")
     if args.test:
         config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))
         config.env.horizon = 5
@@ -78,6 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.checkpoint is None:
         p.error("--checkpoint is required (or --test)")
     agent, config_ck = load_agent(args.checkpoint, args.device)
+    set_eval_sigma(agent, args.sigma)
     config = config if args.test else config_ck
     planner = load_planner(args.checkpoint)
     if args.family and args.family != config.env.family:
@@ -86,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     seed = config.eval_seed if args.seed is None else args.seed
     splits = ("seen", "unseen") if args.split == "both" else (args.split,)
     report = {"checkpoint": args.checkpoint, "family": config.env.family, "seed": seed,
-              "episodes_per_instance": args.episodes_per_instance, "sigma": 0.0,
+              "episodes_per_instance": args.episodes_per_instance,
+              "sigma": agent.config.deploy_sigma,
               "in_diagram": bool(args.in_diagram), "planner": planner is not None,
               "command": " ".join(["python", "scripts/evaluate.py", *(argv or sys.argv[1:])]),
               "splits": {}}
@@ -115,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         results = evaluate_parallel(args.checkpoint, config.env, chosen,
                                     args.episodes_per_instance, seed, args.workers,
                                     args.device, args.in_diagram, args.record_actions,
-                                    progress)
+                                    progress, args.sigma)
     else:
         results = {split: evaluate_policy(
             agent, config.env, split, args.episodes_per_instance, seed, instances=ids,

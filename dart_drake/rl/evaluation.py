@@ -40,6 +40,17 @@ def seed_index(env_config: EnvConfig, split: str, instance_id: str) -> int:
     return len(ids) + zlib.crc32(instance_id.encode()) % 100_000
 
 
+def set_eval_sigma(agent, sigma: float | None) -> None:
+    """Evaluate ``agent`` with σ = ``sigma`` in its reverse chain (None: keep its
+    config's ``deploy_sigma``, the paper's 0). The seeded per-step noise of
+    :func:`action_seed` drives the chain either way, so runs stay repeatable."""
+    if sigma is None:
+        return
+    if isinstance(sigma, bool) or not isinstance(sigma, (int, float)) or not sigma >= 0:
+        raise ValueError(f"sigma must be a number >= 0, got {sigma!r}")
+    agent.config = replace(agent.config, deploy_sigma=float(sigma))
+
+
 def policy_factory(agent) -> Callable:
     """``DartEnv(policy_factory=...)`` for the in-diagram path: a σ = 0
     ``systems/policy_system.PolicySystem`` of ``agent`` per built diagram."""
@@ -86,7 +97,8 @@ def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_insta
                     max_instances: int = 0, progress=None, mpo_provider=None,
                     in_diagram: bool = False, record_actions: int = 0,
                     meshcat=None) -> dict:
-    """Success of ``agent`` (σ = 0) on ``split``; returns {"split", "success_rate",
+    """Success of ``agent`` (σ = its ``deploy_sigma``, 0 unless :func:`set_eval_sigma`)
+    on ``split``; returns {"split", "success_rate",
     "per_instance": {id: rate}, "episodes": [...]}. ``mpo_provider``: the contact
     planner's MPO hook (``ContactPlanner.mpo_provider``), None = no MPO.
     ``in_diagram``: the policy runs inside the env diagram

@@ -9,8 +9,10 @@ bootstrapped policy acts during the warm-up instead; ``rl/bootstrap.py``).
 A run directory holds ``config.yaml`` (what ran), ``commit.txt``, ``metrics.csv`` (long
 form: env_steps, wall_s, name, value), ``tb/`` (TensorBoard), ``checkpoints/last.pt``
 (networks, optimizers, RNG states, counters, config, commit; buffer if
-``save_buffer``), and ``eval/`` JSONs. Checkpoints are written to a temporary file and
-renamed (atomic), every ``checkpoint_every`` env steps, at the end and on SIGINT/SIGTERM.
+``save_buffer``), ``checkpoints/bc_policy.pt`` in a ``dart_bootstrap`` run (the policy
+after behaviour cloning, networks only, before any online update), and ``eval/`` JSONs.
+Checkpoints are written to a temporary file and renamed (atomic), every
+``checkpoint_every`` env steps, at the end and on SIGINT/SIGTERM.
 ``resume=True`` continues from ``checkpoints/last.pt``: the workers restart with fresh
 episodes seeded from (seed, env_steps); without a saved buffer the replay refills from
 the current policy before updates resume.
@@ -169,6 +171,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                 agent, demos, manifest, config, out, rng, planner,
                 lambda m: log.write(0, time.perf_counter() - t_boot, m))
             fresh_boot = True
+            # BC alone, kept: the loop's checkpoints overwrite it with the online agent
+            save_policy(agent, config, out / "checkpoints" / "bc_policy.pt", planner)
         else:
             boot.load_demo_mpo(demos, boot_state.get("demo_mpo"))
     env_kwargs = {"config": config.env}
@@ -326,15 +330,25 @@ def load_planner(path: str | Path) -> ContactPlanner | None:
     return None if state is None else ContactPlanner.from_state_dict(state["planner"])
 
 
+def save_policy(agent: Dart, config: TrainConfig, out: str | Path,
+                planner: ContactPlanner | None = None, env_steps: int = 0,
+                updates: int = 0) -> Path:
+    """A networks-only checkpoint of ``agent`` as it is now (and ``planner``'s network),
+    in the format of :func:`export_policy`: what ``load_agent``/``load_planner`` read."""
+    out = Path(out)
+    small = {"format": CKPT_FORMAT, "config": asdict(config), "commit": git_commit(),
+             "env_steps": int(env_steps), "updates": int(updates),
+             "agent": {"modules": agent.state_dict()["modules"]}}
+    if planner is not None:
+        small["planner"] = {"planner": planner.state_dict()}
+    save_atomic(small, out)
+    return out
+
+
 def save_untrained(config: TrainConfig, out: str | Path) -> Path:
     """A networks-only checkpoint of a freshly built (untrained) agent, in the format of
     :func:`export_policy` (for smoke runs of the tools that load checkpoints)."""
-    agent = build_agent(config)
-    out = Path(out)
-    save_atomic({"format": CKPT_FORMAT, "config": asdict(config), "commit": git_commit(),
-                 "env_steps": 0, "updates": 0,
-                 "agent": {"modules": agent.state_dict()["modules"]}}, out)
-    return out
+    return save_policy(build_agent(config), config, out)
 
 
 def export_policy(checkpoint: str | Path, out: str | Path) -> Path:

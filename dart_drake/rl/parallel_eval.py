@@ -19,13 +19,15 @@ from dart_drake.envs.config import EnvConfig
 _WORKER: dict = {}
 
 
-def _init(checkpoint: str, device: str, threads: int) -> None:
+def _init(checkpoint: str, device: str, threads: int, sigma: float | None) -> None:
     import torch
 
+    from dart_drake.rl.evaluation import set_eval_sigma
     from dart_drake.rl.loop import load_agent, load_planner
 
     torch.set_num_threads(threads)
     agent, config = load_agent(checkpoint, device)
+    set_eval_sigma(agent, sigma)
     planner = load_planner(checkpoint)
     _WORKER.update(agent=agent, provider=None if planner is None
                    else planner.mpo_provider(config.env.num_points))
@@ -45,11 +47,12 @@ def evaluate_parallel(checkpoint: str, env_config: EnvConfig, splits: dict[str, 
                       episodes_per_instance: int, seed: int, workers: int,
                       device: str = "cpu", in_diagram: bool = False,
                       record_actions: int = 0,
-                      progress: Callable[[list[dict]], None] | None = None
-                      ) -> dict[str, dict]:
+                      progress: Callable[[list[dict]], None] | None = None,
+                      sigma: float | None = None) -> dict[str, dict]:
     """``splits``: split → instance ids. Returns split → the dict
     :func:`~dart_drake.rl.evaluation.evaluate_policy` returns. ``progress(episodes)`` is
-    called with each finished instance's episodes."""
+    called with each finished instance's episodes; ``sigma``: as
+    :func:`~dart_drake.rl.evaluation.set_eval_sigma`."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a positive int, got {workers!r}")
     tasks = [(n, replace(env_config, split=split), split, iid, episodes_per_instance, seed,
@@ -60,7 +63,7 @@ def evaluate_parallel(checkpoint: str, env_config: EnvConfig, splits: dict[str, 
     threads = max(1, (os.cpu_count() or 1) // workers)
     ctx = mp.get_context("spawn")
     with ctx.Pool(min(workers, max(len(tasks), 1)), initializer=_init,
-                  initargs=(str(checkpoint), device, threads)) as pool:
+                  initargs=(str(checkpoint), device, threads, sigma)) as pool:
         for order, res in pool.imap_unordered(_run, tasks):
             out[order] = res
             if progress is not None:

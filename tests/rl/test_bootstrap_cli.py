@@ -17,7 +17,7 @@ import torch
 from dart_drake.rl.bootstrap import load_demos
 from dart_drake.rl.config import load_train_config, smoke_overrides
 from dart_drake.rl.demos import demo_settings
-from dart_drake.rl.loop import train
+from dart_drake.rl.loop import load_planner, train
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / "configs" / "dart_bootstrap" / "laptop.yaml"
@@ -69,6 +69,13 @@ def test_collect_train_resume_evaluate(tmp_path):
     ckpt = torch.load(run / "checkpoints" / "last.pt", weights_only=False)
     assert ckpt["bootstrap"]["done"] and ckpt["config"]["bootstrap"]["enabled"]
     n_bc = len(_rows(run, "bootstrap/bc_loss"))
+    # BC alone is kept beside the online checkpoint, networks and planner only
+    bc = torch.load(run / "checkpoints" / "bc_policy.pt", weights_only=False)
+    assert set(bc["agent"]) == {"modules"} and bc["env_steps"] == 0 and bc["updates"] == 0
+    assert load_planner(run / "checkpoints" / "bc_policy.pt") is not None
+    bc_net, online_net = bc["agent"]["modules"], ckpt["agent"]["modules"]
+    actor = [k for k in bc_net if k.startswith("actor.")]
+    assert actor and any(not torch.equal(bc_net[k], online_net[k]) for k in actor)
 
     config.env_steps = 24
     resumed = train(config, run, resume=True, progress=False)

@@ -40,19 +40,23 @@ def test_plot_training_reads_the_metrics_csv(tmp_path):
     assert (tmp_path / "curve.png").stat().st_size > 1000
 
 
+def _evaluate(tmp_path, name: str, *args: str) -> dict:
+    out = tmp_path / f"{name}.json"
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"), "--test",
+                          "--out", str(out), *args], capture_output=True, text=True,
+                         timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    return json.loads(out.read_text())
+
+
 def test_evaluate_workers_give_the_serial_records(tmp_path):
-    """--workers 2 spreads the instances over processes: same seeds, same episodes."""
+    """--workers 2 spreads the instances over processes: same seeds, same episodes, the
+    same actions also with the σ = 1 chain (its noise is seeded per episode and step)."""
     ids = ["laptop/seen/001", "laptop/unseen/002"]
-    reports = []
-    for workers in (1, 2):
-        out = tmp_path / f"eval{workers}.json"
-        res = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"),
-                              "--test", "--out", str(out), "--workers", str(workers),
-                              "--episodes-per-instance", "2", "--instances", *ids],
-                             capture_output=True, text=True, timeout=600, cwd=ROOT)
-        assert res.returncode == 0, res.stderr
-        reports.append(json.loads(out.read_text()))
-    serial, parallel = reports
+    serial, parallel = (_evaluate(tmp_path, f"eval{w}", "--workers", str(w), "--sigma", "1",
+                                  "--record-actions", "2", "--episodes-per-instance", "2",
+                                  "--instances", *ids) for w in (1, 2))
+    assert serial["sigma"] == parallel["sigma"] == 1.0
     for split in ("seen", "unseen"):
         assert serial["splits"][split]["episodes"] == parallel["splits"][split]["episodes"]
     (ep, _) = serial["splits"]["unseen"]["episodes"]
@@ -74,3 +78,20 @@ def test_export_policy_cli_writes_a_loadable_networks_only_file(tmp_path):
                           "--checkpoint", str(tmp_path / "missing.pt"), "--out", str(out)],
                          capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert bad.returncode == 2 and "missing.pt" in bad.stderr
+
+
+def test_evaluate_sigma_changes_the_actions_and_rejects_negative_values(tmp_path):
+    ids = ["laptop/seen/000"]
+    runs = {name: _evaluate(tmp_path, name, "--record-actions", "3", "--instances", *ids,
+                            *(["--sigma", sigma] if sigma else []))
+            for name, sigma in (("default", None), ("zero", "0"), ("one", "1"))}
+
+    def actions(r):
+        return r["splits"]["seen"]["episodes"][0]["actions"]
+    assert runs["default"]["sigma"] == runs["zero"]["sigma"] == 0.0
+    assert actions(runs["default"]) == actions(runs["zero"])  # the paper's σ = 0
+    assert runs["one"]["sigma"] == 1.0 and actions(runs["one"]) != actions(runs["zero"])
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"), "--test",
+                          "--sigma", "-0.5"], capture_output=True, text=True, timeout=300,
+                         cwd=ROOT)
+    assert bad.returncode == 2 and "-0.5" in bad.stderr
