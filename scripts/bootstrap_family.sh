@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One family's oracle-bootstrapped DART run (dart_bootstrap; PRIVILEGED demonstrations):
-# demos -> training -> curve [-> 20-episode evaluation on seen and unseen].
+# demos -> training -> curve [-> 20-episode evaluations on seen and unseen of the final
+# policy (eval.json) and of BC alone, before the online phase (eval_bc.json)].
 # Usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]    (EVAL=1 also evaluates)
 # Every step resumes: finished demo shards are skipped, an existing checkpoint is resumed.
 # Demo episodes and noise: the config's bootstrap section.
@@ -20,6 +21,8 @@ $py scripts/train.py --config "$cfg" --out "$out" "${resume[@]}"
 $py scripts/plot_training.py --run "$out"
 echo "demos + training: $(( $(date +%s) - start )) s wall" | tee "$out/wall_time.txt"
 if [ "${EVAL:-0}" = 1 ]; then
-    $py scripts/evaluate.py --checkpoint "$out/checkpoints/last.pt" --split both \
-        --episodes-per-instance 20 --out "$out/eval.json"
+    for which in last:eval bc_policy:eval_bc; do
+        $py scripts/evaluate.py --checkpoint "$out/checkpoints/${which%%:*}.pt" --split both \
+            --episodes-per-instance 20 --workers 2 --no-progress --out "$out/${which#*:}.json"
+    done
 fi

@@ -7,7 +7,13 @@
 - :class:`DiffusionActor` — samples actions with the K-step reverse chain of
   :class:`~dart_drake.nn.diffusion.DDPMScheduler` (σ = 1 while exploring, σ = 0 when
   deployed), clipped to [−1, 1], and gives the denoising loss
-  E‖z − ε_ξ(√ᾱ_t a + √(1−ᾱ_t) z, ǒ, t)‖² with t uniform over the K steps.
+  E‖z − ε_ξ(√ᾱ_t a + √(1−ᾱ_t) z, ǒ, t)‖² with t uniform over the K steps
+  (``prediction="epsilon"``, the paper's and DIPO's). ``prediction="sample"``: the same
+  network predicts the clean action â_0 = tanh(f(a_t, ǒ, t)) and the loss is
+  E‖a − â_0‖²; the reverse chain uses ε = (a_t − √ᾱ_t â_0)/√(1 − ᾱ_t), so sampling, σ and
+  clipping are unchanged. Per step t this is the ε loss weighted by ᾱ_t/(1 − ᾱ_t): with
+  K = 5 it puts the weight on the low-noise steps that set the final action (see
+  docs/rl.md, "Oracle-bootstrapped DART").
 
 ǒ is the already-encoded observation vector (PointNet feature, LTL feature, MPO,
 proprioception), built by the learner.
@@ -82,6 +88,9 @@ class TwinQ(nn.Module):
         return torch.minimum(q1, q2)
 
 
+PREDICTIONS = ("epsilon", "sample")
+
+
 @dataclass
 class DiffusionActorConfig:
     """Sizes of :class:`DiffusionActor`; ``scheduler`` holds K, schedule and variance."""
@@ -92,12 +101,16 @@ class DiffusionActorConfig:
     layers: int = 3
     t_dim: int = 16
     scheduler: SchedulerConfig = field(default_factory=SchedulerConfig)
+    prediction: str = "epsilon"
 
     def __post_init__(self) -> None:
         for name in ("obs_dim", "act_dim", "hidden", "layers", "t_dim"):
             v = getattr(self, name)
             if not isinstance(v, int) or v < 1:
                 raise ValueError(f"{name} must be a positive int, got {v!r}")
+        if self.prediction not in PREDICTIONS:
+            raise ValueError(f"prediction must be one of {PREDICTIONS}, got "
+                             f"{self.prediction!r}")
         if isinstance(self.scheduler, dict):
             self.scheduler = SchedulerConfig(**self.scheduler)
 
@@ -121,9 +134,21 @@ class DiffusionActor(nn.Module):
                x_init: torch.Tensor | None = None) -> torch.Tensor:
         """Actions (B, act_dim) by K reverse steps; σ = 1 explore, σ = 0 deploy."""
         shape = (obs.shape[0], self.config.act_dim)
-        a = self.scheduler.sample(lambda x, t: self.eps(x, obs, t), shape, sigma, generator,
-                                  obs.device, x_init)
+        a = self.scheduler.sample(lambda x, t: self.epsilon(x, obs, t), shape, sigma,
+                                  generator, obs.device, x_init)
         return a.clamp(-1.0, 1.0)
+
+    def clean_action(self, a_t: torch.Tensor, obs: torch.Tensor, t: torch.Tensor
+                     ) -> torch.Tensor:
+        """â_0 of ``prediction="sample"``: tanh of the network's output."""
+        return torch.tanh(self.eps(a_t, obs, t))
+
+    def epsilon(self, a_t: torch.Tensor, obs: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        """ε(a_t, ǒ, t) for the reverse chain: the network's output, or derived from its
+        clean-action prediction (``prediction="sample"``)."""
+        if self.config.prediction == "epsilon":
+            return self.eps(a_t, obs, t)
+        return self.scheduler.eps_from_x0(a_t, self.clean_action(a_t, obs, t), t)
 
     @torch.no_grad()
     def act(self, obs: torch.Tensor, deterministic: bool = False,
@@ -138,11 +163,15 @@ class DiffusionActor(nn.Module):
     def loss(self, actions: torch.Tensor, obs: torch.Tensor,
              generator: torch.Generator | None = None,
              weights: torch.Tensor | None = None) -> torch.Tensor:
-        """Denoising loss; optional per-sample ``weights`` (B,) (e.g. QVPO's)."""
+        """Denoising loss (ε or â_0 regression, ``config.prediction``); optional
+        per-sample ``weights`` (B,) (e.g. QVPO's)."""
         b = actions.shape[0]
         t = torch.randint(0, self.num_steps, (b,), generator=generator, device=actions.device)
         z = torch.randn(actions.shape, generator=generator, device=actions.device,
                         dtype=actions.dtype)
         a_t = self.scheduler.add_noise(actions, z, t)
-        per = ((self.eps(a_t, obs, t) - z) ** 2).mean(dim=-1)
+        if self.config.prediction == "epsilon":
+            per = ((self.eps(a_t, obs, t) - z) ** 2).mean(dim=-1)
+        else:
+            per = ((self.clean_action(a_t, obs, t) - actions) ** 2).mean(dim=-1)
         return per.mean() if weights is None else (weights * per).mean()

@@ -122,6 +122,12 @@ class DDPMScheduler:
         ab = self._at(self.alphas_cumprod, t, x_t)
         return (x_t - (1 - ab).sqrt() * eps) / ab.sqrt()
 
+    def eps_from_x0(self, x_t: torch.Tensor, x0: torch.Tensor, t: torch.Tensor
+                    ) -> torch.Tensor:
+        """The ε for which :meth:`predict_x0` gives ``x0``: (a_t − √ᾱ_t x0)/√(1 − ᾱ_t)."""
+        ab = self._at(self.alphas_cumprod, t, x_t)
+        return (x_t - ab.sqrt() * x0) / (1 - ab).sqrt()
+
     def step(self, x_t: torch.Tensor, eps: torch.Tensor, t: int, sigma: float = 1.0,
              generator: torch.Generator | None = None) -> torch.Tensor:
         """One reverse step a_t → a_{t−1} (the paper's â_k → â_{k+1})."""

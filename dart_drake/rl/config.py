@@ -98,6 +98,8 @@ class DartConfig:
       action_grad_ratio: the actions' gradient-norm clip is ratio · act_dim (DIPO 0.1).
       grad_clip: gradient-norm clip of every network (DIPO 2.0).
       explore_sigma, deploy_sigma: σ of the reverse chain (paper: 1 / 0).
+      prediction: what the actor's network predicts: ``"epsilon"`` (the paper's ε) or
+        ``"sample"`` (the clean action; ``nn/actor.py``), same chain and sampling.
       seed: seed of the learner's torch generator (noise of updates and exploration).
     """
 
@@ -106,6 +108,7 @@ class DartConfig:
     diffusion_steps: int = 5
     variance: str = "beta"
     schedule: str = "vp"
+    prediction: str = "epsilon"
     actor_lr: float = 3e-4
     critic_lr: float = 3e-4
     encoder_lr: float = 3e-4
@@ -138,6 +141,9 @@ class DartConfig:
         for name in ("explore_sigma", "deploy_sigma"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.prediction not in ("epsilon", "sample"):
+            raise ValueError(f"prediction must be 'epsilon' or 'sample', got "
+                             f"{self.prediction!r}")
 
 
 CRITIC_WARM_STARTS = ("mc", "none")

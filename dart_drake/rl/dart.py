@@ -77,7 +77,7 @@ class Dart:
             self.actor = DiffusionActor(DiffusionActorConfig(
                 obs_dim, self.act_dim, hidden=c.hidden, layers=c.layers,
                 scheduler=SchedulerConfig(num_steps=c.diffusion_steps, schedule=c.schedule,
-                                          variance=c.variance)))
+                                          variance=c.variance), prediction=c.prediction))
             self.critic = TwinQ(obs_dim, self.act_dim, c.hidden, c.layers)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.nets = nn.ModuleDict({"encoder": self.encoder, "actor": self.actor,

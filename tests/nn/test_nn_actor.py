@@ -94,3 +94,49 @@ def test_weighted_loss_and_config_validation():
         DiffusionActorConfig(3, 0)
     cfg = DiffusionActorConfig(3, 2, scheduler={"num_steps": 7})
     assert DiffusionActor(cfg).num_steps == 7
+
+
+def test_sample_prediction_chain_ends_on_the_predicted_clean_action():
+    """prediction="sample": the last reverse step's mean is â_0 itself (ᾱ_{−1} = 1), so a
+    network that always predicts c gives exactly c, with σ = 0 and σ = 1 alike."""
+    actor = DiffusionActor(DiffusionActorConfig(3, 2, hidden=16, prediction="sample"))
+    c = torch.tensor([0.3, -0.9])
+    actor.eps.forward = lambda a_t, obs, t: torch.atanh(c).expand(a_t.shape[0], 2)
+    obs = torch.randn(5, 3)
+    for sigma in (0.0, 1.0):
+        a = actor.sample(obs, sigma, torch.Generator().manual_seed(4))
+        assert torch.allclose(a, c.expand(5, 2), atol=1e-5)
+    # the ε handed to the chain is the one whose clean-action estimate is c
+    a_t, t = torch.randn(5, 2), torch.full((5,), 3)
+    x0 = actor.scheduler.predict_x0(a_t, actor.epsilon(a_t, obs, t), t)
+    assert torch.allclose(x0, c.expand(5, 2), atol=1e-5)
+    with pytest.raises(ValueError, match="prediction"):
+        DiffusionActorConfig(3, 2, prediction="x0")
+
+
+def _bc_error(prediction: str, updates: int) -> float:
+    """σ = 0 error after BC on a saturated, obs-dependent target (like the oracle's arm
+    commands, which sit at ±1 and flip with the object's pose)."""
+    torch.manual_seed(0)
+    g = torch.Generator().manual_seed(0)
+    actor = DiffusionActor(DiffusionActorConfig(4, 3, hidden=64, prediction=prediction))
+    opt = torch.optim.Adam(actor.parameters(), lr=1e-3)
+    w = torch.randn(4, 3, generator=g)
+
+    def target(o):
+        return torch.tanh(4.0 * o @ w)
+    for _ in range(updates):
+        obs = torch.randn(256, 4, generator=g)
+        loss = actor.loss(target(obs), obs, g)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    obs = torch.randn(512, 4, generator=torch.Generator().manual_seed(99))
+    a = actor.act(obs, deterministic=True, generator=torch.Generator().manual_seed(0))
+    return float((a - target(obs)).abs().mean())
+
+
+def test_sample_prediction_clones_a_saturated_target_better_than_epsilon():
+    eps_err, sample_err = _bc_error("epsilon", 800), _bc_error("sample", 800)
+    print(f"epsilon {eps_err:.4f} sample {sample_err:.4f}")
+    assert sample_err < 0.08 and sample_err < 0.7 * eps_err
