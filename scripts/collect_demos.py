@@ -13,6 +13,10 @@ Examples:
       --seed 0 --out runs/demos/laptop --workers 2
   python scripts/collect_demos.py --config configs/dart_bootstrap/laptop.yaml --workers 2
       # (episodes, noise and OUT from the config's bootstrap section)
+  python scripts/collect_demos.py --config configs/dart_bootstrap/laptop.yaml --seed 100 \
+      --episodes-per-instance 5 --policy RUN/checkpoints/bc_policy.pt --oracle-share 0.3 \
+      --action-noise 0 --out runs/demos/laptop_dagger1 --workers 2
+      # a DAgger round: the policy drives, the oracle labels, every episode is kept
   python scripts/collect_demos.py --test    # 1 instance, 1 episode, into a temp dir
 """
 
@@ -69,6 +73,13 @@ def main(argv: list[str] | None = None) -> int:
                    help="std of Gaussian noise added to the EXECUTED actions (DART-style "
                         "disturbance injection; the oracle's clean actions are the labels; "
                         "default: the config's bootstrap.demo_action_noise, 0 without one)")
+    p.add_argument("--policy", default=None, metavar="CKPT",
+                   help="DAgger: this policy (a checkpoint or export with its planner) "
+                        "drives at σ = 0 while the oracle labels the states it reaches; "
+                        "every episode is kept (needs --out)")
+    p.add_argument("--oracle-share", type=float, default=0.0,
+                   help="with --policy: probability per step that the oracle's own action "
+                        "is executed instead (default 0)")
     p.add_argument("--max-instances", type=int, default=0,
                    help="only the split's first N instances (0 = all)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar (for logs)")
@@ -86,6 +97,13 @@ def main(argv: list[str] | None = None) -> int:
         args.episodes_per_instance = config.bootstrap.demo_episodes_per_instance
     if args.action_noise is None:
         args.action_noise = config.bootstrap.demo_action_noise
+    if args.policy is not None:
+        if args.out is None:
+            p.error("--policy needs --out (a directory of its own, not the oracle demos')")
+        if not Path(args.policy).is_file():
+            p.error(f"--policy {args.policy}: no such checkpoint")
+    if not 0.0 <= args.oracle_share <= 1.0:
+        p.error(f"--oracle-share must be in [0, 1], got {args.oracle_share}")
     if args.out is None:
         args.out = config.bootstrap.demos or None
     if args.out is None:
@@ -102,7 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     records = {i: done_record(out, i) for i in ids}
     records = {i: r for i, r in records.items() if r is not None and r["seeds"] == seeds
-               and r.get("action_noise", 0.0) == args.action_noise}
+               and r.get("action_noise", 0.0) == args.action_noise
+               and r.get("policy") == args.policy
+               and r.get("oracle_share", 0.0) == args.oracle_share}
     todo = [i for i in ids if i not in records]
     print(f"{config.env.family}/{config.env.split}: {len(ids)} instances x {len(seeds)} "
           f"episodes; {len(records)} shards done, {len(todo)} to collect "
@@ -114,7 +134,8 @@ def main(argv: list[str] | None = None) -> int:
         bar = tqdm(total=len(ids), initial=len(records), unit="instance")
     if args.workers == 1:
         for iid in todo:
-            records[iid] = collect_instance(config, iid, seeds, out, args.action_noise)
+            records[iid] = collect_instance(config, iid, seeds, out, args.action_noise,
+                                            args.policy, args.oracle_share)
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(last=f"{records[iid]['successes']}/{len(seeds)}")
@@ -122,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
         with ProcessPoolExecutor(args.workers,
                                  mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = {pool.submit(collect_instance, config, iid, seeds, out,
-                                   args.action_noise): iid
+                                   args.action_noise, args.policy, args.oracle_share): iid
                        for iid in todo}
             for fut in as_completed(futures):
                 records[futures[fut]] = fut.result()

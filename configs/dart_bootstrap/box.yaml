@@ -24,6 +24,7 @@ dart:
   variance: beta
   action_steps: 10
   action_lr: 0.003     # not DIPO's 0.03: docs/rl.md "Oracle-bootstrapped DART"
+  prediction: sample   # the actor predicts the clean action, not the paper's ε (reason)
 planner: affordance
 bootstrap:
   enabled: true
@@ -70,3 +71,8 @@ reason: >-
   action_lr 0.003: on the toy task DART's 0.03 destroyed the
   bootstrapped policy within 500 env steps of the first update, 0.003 kept it (docs/rl.md).
   The 20-episode evaluation (scripts/evaluate.py) is extra.
+  prediction sample: on the Laptop demos, held out by episode, BC with the paper's
+  epsilon target missed the oracle's arm commands by several times the error of the clean-action
+  target at the same updates, most on the first frames, where those commands saturate at
+  +-1 and flip with the object's pose
+  (results/train/dart_bootstrap_laptop_pilot/diagnostics/README.md).

@@ -27,6 +27,12 @@ run finds them done in its checkpoint):
    budget of a whole CPU run), with the first online updates resting on a
    half-propagated critic. Off the demos' actions the MC critic is extrapolated; the
    online phase's TD corrects it where the policy goes (``bootstrap/critic_loss``).
+   Only successful episodes' rows enter it (``DemoSet.mc_rows``).
+
+**DAgger rounds** (``bootstrap.dagger``: more ``collect_demos.py --policy`` directories):
+their rows join BC (labels: the oracle's actions on the states a cloned policy reached)
+and the online batches; their failed episodes stay out of the planner's DGT and the MC
+warm start.
 4. Optionally (``eval_after_bc``) an evaluation on seen and unseen: what BC alone
    achieves (``eval/bc_{split}_success_rate``, ``eval/<split>_bc.json``).
 
@@ -62,6 +68,11 @@ class DemoSet:
                  episodes: list[dict]) -> None:
         self.buffer, self.episode, self.returns, self.episodes = (buffer, episode, returns,
                                                                   episodes)
+        ok = np.array([ep.get("success", True) for ep in episodes], bool)
+        # rows of successful episodes: their G_t is exact (they terminate); a failed
+        # DAgger episode's return is cut at the horizon, so it only feeds BC and TD
+        self.mc_rows = np.flatnonzero(ok[np.asarray(episode[: len(buffer)], int)]) \
+            if len(ok) else np.zeros(0, int)
 
     def __len__(self) -> int:
         return len(self.buffer)
@@ -111,14 +122,29 @@ def discounted_returns(rewards: np.ndarray, episode: np.ndarray, gamma: float) -
     return out.astype(np.float32)
 
 
-def load_demos(path: str, specs: dict, act_dim: int, gamma: float,
+def load_demos(path: str | list[str], specs: dict, act_dim: int, gamma: float,
                expect: dict | None = None) -> tuple[DemoSet, dict]:
-    """The :class:`DemoSet` and manifest of a ``scripts/collect_demos.py`` directory.
-    ``expect`` (``demos.demo_settings`` of the run) must match the manifest's stored-form
+    """The :class:`DemoSet` and manifest of a ``scripts/collect_demos.py`` directory, or
+    of several (a list: the oracle demos, then DAgger rounds; the manifest returned is
+    the first one's, with ``"dagger"``: the others'). ``expect``
+    (``demos.demo_settings`` of the run) must match every manifest's stored-form
     settings (family, encoder): features of another PointNet would be meaningless."""
     from dart_drake.rl.demos import load_shards
 
-    manifest, shards = load_shards(path)
+    paths = [path] if isinstance(path, str) else list(path)
+    if not paths:
+        raise ValueError("load_demos needs at least one demo directory")
+    loaded = [load_shards(p) for p in paths]
+    for p, (manifest, _) in zip(paths, loaded, strict=True):
+        _check_manifest(p, manifest, expect)
+    shards = [sh for _, part in loaded for sh in part]
+    manifest = {**loaded[0][0], "dagger": [m for m, _ in loaded[1:]]}
+    if not shards:
+        raise ValueError(f"demos {paths[0]}: no stored episode")
+    return _demo_set(paths[0], shards, specs, act_dim, gamma), manifest
+
+
+def _check_manifest(path: str, manifest: dict, expect: dict | None) -> None:
     if expect is not None:
         got = manifest["settings"]
         for key in ("family", "encoder"):
@@ -130,8 +156,10 @@ def load_demos(path: str, specs: dict, act_dim: int, gamma: float,
             raise ValueError(f"demos {path}: reward {got['env'].get('reward')!r} differs from "
                              f"the run's {expect['env']['reward']!r}; collect them with "
                              "this config")
-    if not shards:
-        raise ValueError(f"demos {path}: no successful episode")
+
+
+def _demo_set(path: str, shards: list[dict], specs: dict, act_dim: int, gamma: float
+              ) -> DemoSet:
     parts: dict[str, list] = {}
     episodes, offset = [], 0
     for sh in shards:
@@ -147,16 +175,17 @@ def load_demos(path: str, specs: dict, act_dim: int, gamma: float,
         for e in range(len(sh["ep.seed"])):
             cloud = (ObjectCloud(sh["ep.points"][e], sh["ep.part"][e], sh["ep.candidates"][e])
                      if sh["ep.has_cloud"][e] else None)
+            success = bool(sh["ep.success"][e]) if "ep.success" in sh else True
             episodes.append({"instance": sh["instance"], "seed": int(sh["ep.seed"][e]),
-                             "cloud": cloud, "dgt": sh["ep.dgt"][e] if sh["ep.contacts"][e]
-                             else None})
+                             "cloud": cloud, "success": success,
+                             "dgt": sh["ep.dgt"][e] if sh["ep.contacts"][e] else None})
         offset += len(sh["ep.seed"])
     cat = {k: np.concatenate(v) for k, v in parts.items()}
     demos = DemoSet.from_arrays(
         specs, act_dim, {k: cat[f"obs.{k}"] for k in specs},
         {k: cat[f"next_obs.{k}"] for k in specs}, cat["actions"], cat["rewards"],
         cat["terminated"], cat["episode"], gamma, episodes, cat["labels"])
-    return demos, manifest
+    return demos
 
 
 # ---- phase 1: the contact planner ------------------------------------------------------
@@ -165,6 +194,8 @@ def pretrain_planner(planner: ContactPlanner, demos: DemoSet, rounds: int) -> di
     demos' o_MP (module docstring). Returns ``bootstrap/planner_...`` metrics."""
     n = 0
     for ep in demos.episodes:
+        if not ep.get("success", True):
+            continue  # a failed DAgger episode's contacts are no DGT
         pts = np.zeros((0, 3)) if ep["dgt"] is None else np.asarray(ep["dgt"])[None]
         planner.record_episode(ep["instance"], ep["cloud"], pts, True)
         n += int(ep["cloud"] is not None and ep["dgt"] is not None)
@@ -246,8 +277,10 @@ def critic_warm_start(agent: Dart, demos: DemoSet, updates: int, batch_size: int
     critic ← the critic."""
     window, losses = [], []
     agent.nets.train()
+    if updates and not len(demos.mc_rows):
+        raise ValueError("critic warm start: the demos have no successful episode")
     for k in range(updates):
-        idx = rng.integers(0, len(demos), batch_size)
+        idx = demos.mc_rows[rng.integers(0, len(demos.mc_rows), batch_size)]
         b = demos.buffer.gather(idx)
         with torch.no_grad():
             o = agent.encoder(to_tensors(b["obs"], agent.device_))
@@ -267,7 +300,8 @@ def critic_warm_start(agent: Dart, demos: DemoSet, updates: int, batch_size: int
             window = []
     agent.critic_target.load_state_dict(agent.critic.state_dict())
     return {"bootstrap/critic_loss": losses[-1],
-            "bootstrap/mc_return_mean": float(demos.returns.mean())} if losses else {}
+            "bootstrap/mc_return_mean": float(demos.returns[demos.mc_rows].mean())} \
+        if losses else {}
 
 
 def run_bootstrap(agent: Dart, demos: DemoSet, config, rng: np.random.Generator,

@@ -158,6 +158,8 @@ class BootstrapConfig:
       enabled: run the bootstrap phases before Algorithm 1 and mix the demos into its
         batches. Every result of such a run used privileged (oracle) demonstrations.
       demos: the directory ``scripts/collect_demos.py`` wrote (manifest.json + shards).
+      dagger: more such directories, DAgger rounds (``collect_demos.py --policy``), whose
+        rows join the demos (rl/bootstrap.py).
       demo_episodes_per_instance, demo_action_noise: ``collect_demos.py``'s defaults for
         this config (``--episodes-per-instance``, ``--action-noise``).
       bc_updates, bc_batch_size: behaviour cloning: denoising-loss (Eq. 10) steps of the
@@ -180,6 +182,7 @@ class BootstrapConfig:
 
     enabled: bool = False
     demos: str = ""
+    dagger: list[str] = field(default_factory=list)
     demo_episodes_per_instance: int = 10
     demo_action_noise: float = 0.0
     bc_updates: int = 2000
@@ -196,6 +199,9 @@ class BootstrapConfig:
         if self.enabled and not self.demos:
             raise ValueError("bootstrap.enabled needs bootstrap.demos (a collect_demos.py "
                              "output directory)")
+        for d in self.dagger:
+            if not isinstance(d, str) or not d:
+                raise ValueError(f"bootstrap.dagger entries must be directories, got {d!r}")
         for name in ("bc_updates", "critic_updates", "planner_rounds"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:

@@ -16,8 +16,14 @@ with; the episode's first-frame object cloud is kept, so the bootstrap can re-pl
 MPO after pretraining the planner on the demos' DGT.
 
 Only SUCCESSFUL episodes (the env's ``is_success``) are stored; the failed ones are
-counted. Observations are stored in the encoder's stored form
-(``ObservationEncoder.compact``: frozen PointNet features, tokens, MPO, proprioception).
+counted. **DAgger** (``policy_checkpoint``; Ross et al. 2011): a trained policy drives
+instead (the oracle's own action is executed at a step with probability
+``oracle_share``) while the oracle, run on the states the policy reaches, gives the
+labels; then EVERY episode is stored (``ep.success`` says which succeeded: only those
+feed the critic's Monte-Carlo warm start and the planner's DGT) and the checkpoint's
+planner is the MPO hook, so o_MP is the one that policy saw. Observations are stored
+in the encoder's stored form (``ObservationEncoder.compact``: frozen PointNet features,
+tokens, MPO, proprioception).
 
 Layout of ``OUT``: ``shards/<instance>.npz`` (one per instance: episodes with seeds
 ``seed .. seed + N − 1``, the oracle evaluation's convention) with its ``.json`` record
@@ -49,17 +55,27 @@ class RecordingEnv(gym.Wrapper):
     The noise is DART-style disturbance injection (Laskey et al. 2017, "DART: Noise
     Injection for Robust Imitation Learning"): the closed-loop oracle corrects the
     disturbed states and the labels are its corrections, so the cloned policy sees the
-    states its own errors lead to."""
+    states its own errors lead to.
 
-    def __init__(self, env, action_noise: float = 0.0) -> None:
+    ``policy(obs, step, episode_seed) -> action`` (DAgger): the executed action is the
+    policy's, except with probability ``oracle_share`` per step (seeded by the episode
+    seed) the (noised) oracle action; the labels stay the oracle's."""
+
+    def __init__(self, env, action_noise: float = 0.0, policy=None,
+                 oracle_share: float = 0.0) -> None:
         super().__init__(env)
         if not action_noise >= 0:
             raise ValueError(f"action_noise must be >= 0, got {action_noise!r}")
+        if not 0.0 <= oracle_share <= 1.0:
+            raise ValueError(f"oracle_share must be in [0, 1], got {oracle_share!r}")
         self.action_noise = float(action_noise)
+        self.policy, self.oracle_share = policy, float(oracle_share)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
-        self._rng = np.random.default_rng([int(kwargs.get("seed") or 0), 7919])
+        self._seed, self._t = int(kwargs.get("seed") or 0), 0
+        self._rng = np.random.default_rng([self._seed, 7919])
+        self._mix = np.random.default_rng([self._seed, 31337])
         self.obs, self.actions, self.labels, self.rewards = [obs], [], [], []
         self.terminated, self.truncated, self.infos = [], [], []
         self.first_info = info
@@ -74,6 +90,10 @@ class RecordingEnv(gym.Wrapper):
         self.labels.append(a.astype(np.float32))
         if self.action_noise > 0:
             a = np.clip(a + self.action_noise * self._rng.standard_normal(a.shape), -1.0, 1.0)
+        if self.policy is not None and self._mix.random() >= self.oracle_share:
+            a = np.clip(np.asarray(self.policy(self.obs[-1], self._t, self._seed),
+                                   np.float64).reshape(-1), -1.0, 1.0)
+        self._t += 1
         obs, reward, term, trunc, info = self.env.step(a)
         self.obs.append(obs)
         self.actions.append(a.astype(np.float32))
@@ -97,16 +117,19 @@ def _stack(rows: list[dict]) -> dict:
 
 
 def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path,
-                     action_noise: float = 0.0) -> dict:
+                     action_noise: float = 0.0, policy_checkpoint: str | None = None,
+                     oracle_share: float = 0.0) -> dict:
     """Run the oracle on ``instance_id`` for each seed and write its shard (module
     docstring); ``config`` is the TrainConfig whose env/encoder/planner the demos use.
-    ``action_noise``: :class:`RecordingEnv`'s disturbance. Returns the shard's record
-    (also written as ``<shard>.json``)."""
+    ``action_noise``: :class:`RecordingEnv`'s disturbance. ``policy_checkpoint``: a
+    DAgger round driven by that policy (σ = 0, seeded per episode and step), with
+    ``oracle_share``. Returns the shard's record (also written as ``<shard>.json``)."""
     import torch
 
     from dart_drake.envs.dart_env import DartEnv
     from dart_drake.oracle import run_env_episode
-    from dart_drake.rl.loop import build_agent
+    from dart_drake.rl.evaluation import action_seed
+    from dart_drake.rl.loop import build_agent, load_agent, load_planner
     from dart_drake.rl.planner import ContactPlanner
 
     torch.set_num_threads(1)
@@ -117,7 +140,14 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     encoder = build_agent(config).encoder.eval()
     planner = ContactPlanner(config.contact_planner) if config.planner == "affordance" \
         else None
-    env = RecordingEnv(DartEnv(config=env_cfg), action_noise)
+    drive = None
+    if policy_checkpoint is not None:
+        agent, _ = load_agent(policy_checkpoint)
+        planner = load_planner(policy_checkpoint) if planner is not None else None
+
+        def drive(obs, step, seed):
+            return agent.select_action(obs, deterministic=True, seed=action_seed(seed, step))
+    env = RecordingEnv(DartEnv(config=env_cfg), action_noise, drive, oracle_share)
     if planner is not None:
         env.unwrapped.set_mpo_provider(planner.mpo_provider(env_cfg.num_points))
     cloud_planner = planner or ContactPlanner(config.contact_planner)
@@ -126,15 +156,17 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
                                               "terminated", "truncated", "episode")}
     eps: dict[str, list] = {k: [] for k in ("seed", "length", "return", "dgt", "contacts",
                                             "has_cloud", "points", "part", "candidates",
-                                            "mpo", "instruction")}
+                                            "mpo", "instruction", "success")}
     failed, clipped, wall = [], 0, time.perf_counter()
     try:
         for seed in seeds:
             res = run_env_episode(env, instance_id, int(seed))
             clipped += env.clipped
-            if not res.extra.get("env_is_success", False):
+            success = bool(res.extra.get("env_is_success", False))
+            if not success:
                 failed.append({"seed": int(seed), "steps": res.steps, "failure": res.failure})
-                continue
+                if drive is None:
+                    continue  # oracle demos keep the successes; DAgger keeps every episode
             e = len(eps["seed"])
             T = len(env.actions)
             stored = encoder.compact(_stack(env.obs))
@@ -162,6 +194,7 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
             eps["dgt"].append(env.contact_sum / max(env.contact_count, 1))
             eps["mpo"].append(np.asarray(env.obs[0].get("mpo", np.zeros(3)), np.float32))
             eps["instruction"].append(str(env.first_info.get("instruction", "")))
+            eps["success"].append(success)
     finally:
         env.close()
     arrays: dict[str, np.ndarray] = {}
@@ -179,7 +212,9 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     os.replace(tmp, out / f"{name}.npz")
     record = {"instance": instance_id, "seeds": [int(s) for s in seeds],
               "action_noise": float(action_noise),
-              "successes": len(eps["seed"]), "failed": failed,
+              "policy": policy_checkpoint, "oracle_share": float(oracle_share),
+              "kept": len(eps["seed"]), "successes": int(sum(eps["success"])),
+              "failed": failed,
               "transitions": int(sum(eps["length"])), "clipped_action_entries": clipped,
               "episodes_without_contacts": int(sum(c == 0 for c in eps["contacts"])),
               "wall_s": round(time.perf_counter() - wall, 1)}
@@ -223,12 +258,14 @@ def write_manifest(out: str | Path, config, records: list[dict], seed: int,
         "split": config.env.split, "seed": int(seed),
         "episodes_per_instance": int(episodes_per_instance),
         "action_noise": records[0]["action_noise"] if records else 0.0,
+        "policy": records[0].get("policy") if records else None,
+        "oracle_share": records[0].get("oracle_share", 0.0) if records else 0.0,
         "instances": [r["instance"] for r in records], "episodes": episodes,
         "successful_episodes": succ, "failed_episodes": episodes - succ,
         "success_rate": succ / episodes if episodes else 0.0,
         "transitions": sum(r["transitions"] for r in records),
-        "oracle_env_steps": sum(r["transitions"] + sum(f["steps"] for f in r["failed"])
-                                for r in records),
+        "oracle_env_steps": sum(r["transitions"] + (0 if r.get("policy") else sum(
+            f["steps"] for f in r["failed"])) for r in records),  # DAgger keeps failures
         "clipped_action_entries": sum(r["clipped_action_entries"] for r in records),
         "episodes_without_contacts": sum(r["episodes_without_contacts"] for r in records),
         "collect_wall_s": round(sum(r["wall_s"] for r in records), 1),
@@ -248,7 +285,7 @@ def load_shards(out: str | Path) -> tuple[dict, list[dict]]:
         raise ValueError(f"{path}: not a {MANIFEST_FORMAT} manifest")
     shards = []
     for rec in manifest["shards"]:
-        if rec["successes"] == 0:
+        if rec.get("kept", rec["successes"]) == 0:
             continue
         with np.load(out / "shards" / f"{shard_name(rec['instance'])}.npz") as z:
             shards.append({"instance": rec["instance"], **{k: z[k] for k in z.files}})

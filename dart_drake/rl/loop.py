@@ -161,10 +161,13 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
     if config.bootstrap.enabled:  # dart_bootstrap (rl/bootstrap.py): privileged demos
         from dart_drake.rl.demos import demo_settings
 
-        demos, manifest = boot.load_demos(config.bootstrap.demos, specs, ACTION_SIZE,
+        demos, manifest = boot.load_demos([config.bootstrap.demos, *config.bootstrap.dagger],
+                                          specs, ACTION_SIZE,
                                           config.dart.gamma, demo_settings(config))
         print(f"demos: {len(demos)} transitions, {len(demos.episodes)} episodes "
-              f"(privileged oracle) from {config.bootstrap.demos}", flush=True)
+              f"(privileged oracle) from {config.bootstrap.demos}"
+              + (f" + {len(config.bootstrap.dagger)} DAgger round(s)"
+                 if config.bootstrap.dagger else ""), flush=True)
         if boot_state is None:  # a resumed run finds the phases done: no second BC
             t_boot = time.perf_counter()
             boot_state = boot.bootstrap_phases(

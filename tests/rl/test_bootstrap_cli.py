@@ -23,11 +23,16 @@ ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / "configs" / "dart_bootstrap" / "laptop.yaml"
 
 
-def _collect(out: Path) -> subprocess.CompletedProcess:
+def _collect(out: Path, *extra: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(ROOT / "scripts" / "collect_demos.py"),
                            "--test", "--config", str(CONFIG), "--out", str(out),
-                           "--no-progress"], capture_output=True, text=True, timeout=600,
-                          cwd=ROOT)
+                           "--no-progress", *extra], capture_output=True, text=True,
+                          timeout=600, cwd=ROOT)
+
+
+def _stored_specs(demos: Path) -> dict:
+    with np.load(demos / "shards" / "laptop_seen_000.npz") as z:
+        return {k[len("obs."):]: z[k] for k in z.files if k.startswith("obs.")}
 
 
 def _rows(run: Path, name: str) -> list[dict]:
@@ -76,6 +81,28 @@ def test_collect_train_resume_evaluate(tmp_path):
     bc_net, online_net = bc["agent"]["modules"], ckpt["agent"]["modules"]
     actor = [k for k in bc_net if k.startswith("actor.")]
     assert actor and any(not torch.equal(bc_net[k], online_net[k]) for k in actor)
+
+    # a DAgger round: the BC policy drives, the oracle labels, the episode is kept
+    dagger = tmp_path / "dagger"
+    res = _collect(dagger, "--policy", str(run / "checkpoints" / "bc_policy.pt"),
+                   "--oracle-share", "0", "--action-noise", "0")
+    assert res.returncode == 0, res.stderr
+    dm = json.loads((dagger / "manifest.json").read_text())
+    assert dm["policy"].endswith("bc_policy.pt") and dm["episodes"] == 1
+    (rec,) = dm["shards"]
+    assert rec["kept"] == 1 and rec["successes"] == dm["successful_episodes"]
+    with np.load(dagger / "shards" / "laptop_seen_000.npz") as z:
+        assert z["labels"].shape == z["actions"].shape == (dm["transitions"], 26)
+        assert not np.allclose(z["labels"], z["actions"])  # executed: the policy's
+        assert list(z["ep.success"]) == [bool(rec["successes"])]
+    both, bm = load_demos([str(demos), str(dagger)], {k: (v.shape[1:], v.dtype) for k, v in
+                                                       _stored_specs(demos).items()},
+                          26, 0.99, expect=demo_settings(config))
+    assert len(both) == manifest["transitions"] + dm["transitions"] and len(bm["dagger"]) == 1
+    n_ok = manifest["transitions"] + (dm["transitions"] if rec["successes"] else 0)
+    assert len(both.mc_rows) == n_ok  # a failed DAgger episode stays out of the MC targets
+    bad = _collect(tmp_path / "x", "--policy", str(tmp_path / "missing.pt"))
+    assert bad.returncode == 2 and "missing.pt" in bad.stderr
 
     config.env_steps = 24
     resumed = train(config, run, resume=True, progress=False)
