@@ -4,6 +4,8 @@ Examples:
   python scripts/train.py --config configs/dart/laptop.yaml --out runs/laptop
   python scripts/train.py --config configs/dart/laptop.yaml --out runs/laptop --resume
   python scripts/train.py --config configs/dart/laptop.yaml --steps 20000 --workers 2
+  python scripts/train.py --config configs/dart_bootstrap/laptop.yaml --steps 0 \
+      --dagger runs/demos/laptop_dagger1    # dart_bootstrap: BC (+ DAgger rows) only
   python scripts/train.py --test          # smoke run: a few steps, 1 worker, tiny eval
 """
 
@@ -32,6 +34,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="rollout workers as local processes or Ray actors (overrides the config)")
     p.add_argument("--device", choices=("cpu", "cuda"), default=None,
                    help="torch device of the learner (overrides the config)")
+    p.add_argument("--dagger", nargs="+", default=None, metavar="DIR",
+                   help="dart_bootstrap: add these DAgger rounds (collect_demos.py --policy "
+                        "outputs) to the config's bootstrap.dagger")
     p.add_argument("--resume", action="store_true", help="continue OUT/checkpoints/last.pt")
     p.add_argument("--test", action="store_true",
                    help="smoke run: a tiny budget into a temporary directory (seconds)")
@@ -45,7 +50,17 @@ def main(argv: list[str] | None = None) -> int:
             setattr(config, name, getattr(args, name))
     if args.steps is not None:
         config.env_steps = args.steps
-    config.__post_init__()
+    if args.dagger:
+        if not config.bootstrap.enabled:
+            p.error("--dagger needs a dart_bootstrap config (bootstrap.enabled)")
+        missing = [d for d in args.dagger if not (Path(d) / "manifest.json").exists()]
+        if missing:
+            p.error(f"--dagger: no collect_demos.py output (manifest.json) in {missing}")
+        config.bootstrap.dagger = [*config.bootstrap.dagger, *args.dagger]
+    try:
+        config.__post_init__()
+    except ValueError as e:
+        p.error(str(e))
     out = args.out or (tempfile.mkdtemp(prefix="dart_test_") if args.test
                        else f"runs/{Path(args.config).stem}")
     summary = train(config, out, resume=args.resume, progress=not args.no_progress)

@@ -235,6 +235,10 @@ def demo_mpo_state(demos: DemoSet) -> dict | None:
 def load_demo_mpo(demos: DemoSet, state: dict | None) -> None:
     if state is not None:
         n = len(demos.buffer)
+        if len(state["obs"]) != n:
+            raise ValueError(f"the run's checkpoint holds o_MP for {len(state['obs'])} demo "
+                             f"rows, the demos now have {n}: bootstrap.demos or "
+                             "bootstrap.dagger changed since the run started")
         demos.buffer.obs["mpo"][:n] = state["obs"]
         demos.buffer.next_obs["mpo"][:n] = state["next_obs"]
 

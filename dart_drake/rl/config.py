@@ -232,7 +232,8 @@ class TrainConfig:
         (the contact planner of ``dart_drake.rl.planner``: its first-frame MPO through the
         workers' MPO hook, trained on the episodes' contacts, ``rl/planner_loop.py``).
       contact_planner: the planner's settings (used with ``planner: affordance``).
-      env_steps: total environment steps over all workers.
+      env_steps: total environment steps over all workers (0 with ``bootstrap.enabled``:
+        the bootstrap phases only, e.g. for a DAgger round's policy).
       workers, backend: rollout workers (``make_rollout_workers``).
       warmup_steps: uniform random actions before the policy acts; updates start then.
       utd: updates per environment step (update-to-data ratio).
@@ -290,7 +291,13 @@ class TrainConfig:
             raise ValueError(f"backend must be 'local' or 'ray', got {self.backend!r}")
         if self.device not in ("cpu", "cuda"):
             raise ValueError(f"device must be 'cpu' or 'cuda', got {self.device!r}")
-        for name in ("env_steps", "workers", "batch_size", "buffer_capacity", "torch_threads",
+        if self.env_steps == 0 and self.bootstrap.enabled:
+            pass  # dart_bootstrap's phases only (BC, critic, planner): no online step
+        elif isinstance(self.env_steps, bool) or not isinstance(self.env_steps, int) \
+                or self.env_steps < 1:
+            raise ValueError(f"env_steps must be a positive int (0 only with bootstrap."
+                             f"enabled: the bootstrap phases alone), got {self.env_steps!r}")
+        for name in ("workers", "batch_size", "buffer_capacity", "torch_threads",
                      "eval_episodes_per_instance", "checkpoint_every", "log_every"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:

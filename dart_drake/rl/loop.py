@@ -291,7 +291,9 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                 next_ckpt += config.checkpoint_every
         checkpoint()
         learn_s = 0.0 if t_learn is None else time.perf_counter() - t_learn
-        final = {} if stop["signal"] is not None or not final_eval else evaluate()
+        # (env_steps 0: the bootstrap's BC-only evaluation already scored this policy)
+        final = ({} if stop["signal"] is not None or not final_eval or config.env_steps == 0
+                 else evaluate())
         if final:
             log.write(env_steps, time.perf_counter() - t_start, final)
     finally:

@@ -4,6 +4,7 @@ bootstrap training run (BC, critic warm start, planner pretraining, the BC-only
 evaluation, mixed online batches, metrics, bootstrap.json), --resume that does not redo
 BC, and scripts/evaluate.py on its checkpoint."""
 
+import copy
 import csv
 import json
 import subprocess
@@ -103,6 +104,20 @@ def test_collect_train_resume_evaluate(tmp_path):
     assert len(both.mc_rows) == n_ok  # a failed DAgger episode stays out of the MC targets
     bad = _collect(tmp_path / "x", "--policy", str(tmp_path / "missing.pt"))
     assert bad.returncode == 2 and "missing.pt" in bad.stderr
+
+    # the next round's policy: the bootstrap phases alone (env_steps 0) on demos + DAgger
+    round2 = copy.deepcopy(config)
+    round2.bootstrap.dagger, round2.env_steps = [str(dagger)], 0
+    round2.__post_init__()
+    bc_only = train(round2, tmp_path / "round2", progress=False)
+    assert bc_only["env_steps"] == 0 and bc_only["updates"] == 0
+    boot2 = json.loads((tmp_path / "round2" / "bootstrap.json").read_text())
+    assert boot2["metrics"]["bootstrap/demo_transitions"] == len(both)
+    assert (tmp_path / "round2" / "checkpoints" / "bc_policy.pt").exists()
+    plain = load_train_config(filename=str(ROOT / "configs" / "dart" / "laptop.yaml"))
+    plain.env_steps = 0  # DART without a bootstrap has nothing to do in 0 steps
+    with pytest.raises(ValueError, match="env_steps"):
+        plain.__post_init__()
 
     config.env_steps = 24
     resumed = train(config, run, resume=True, progress=False)
