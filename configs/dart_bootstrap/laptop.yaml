@@ -71,8 +71,9 @@ reason: >-
   action_lr 0.003: on the toy task DART's 0.03 destroyed the
   bootstrapped policy within 500 env steps of the first update, 0.003 kept it (docs/rl.md).
   The 20-episode evaluation (scripts/evaluate.py) is extra.
-  prediction sample: on the Laptop demos, held out by episode, BC with the paper's
-  epsilon target missed the oracle's arm commands by several times the error of the clean-action
-  target at the same updates, most on the first frames, where those commands saturate at
-  +-1 and flip with the object's pose
+  prediction sample: on the Laptop demos, held out by episode, after 10000 BC updates
+  the paper's epsilon target missed the oracle's arm commands by 0.058 (0.276 on first
+  frames, where they saturate at +-1 and flip with the object's pose), the clean-action
+  target by 0.025 (0.027), as plain regression does; BC alone then solved 1/33 seen
+  validation episodes against 0/33
   (results/train/dart_bootstrap_laptop_pilot/diagnostics/README.md).

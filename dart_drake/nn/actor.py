@@ -11,9 +11,10 @@
   (``prediction="epsilon"``, the paper's and DIPO's). ``prediction="sample"``: the same
   network predicts the clean action â_0 = tanh(f(a_t, ǒ, t)) and the loss is
   E‖a − â_0‖²; the reverse chain uses ε = (a_t − √ᾱ_t â_0)/√(1 − ᾱ_t), so sampling, σ and
-  clipping are unchanged. Per step t this is the ε loss weighted by ᾱ_t/(1 − ᾱ_t): with
-  K = 5 it puts the weight on the low-noise steps that set the final action (see
-  docs/rl.md, "Oracle-bootstrapped DART").
+  clipping are unchanged. Up to the tanh, per step t it is the ε loss weighted by
+  (1 − ᾱ_t)/ᾱ_t: at the high-noise steps, where ε ≈ a_t and the ε loss says little
+  about the action, it still regresses the action on ǒ (measured on the Laptop demos:
+  results/train/dart_bootstrap_laptop_pilot/diagnostics/README.md).
 
 ǒ is the already-encoded observation vector (PointNet feature, LTL feature, MPO,
 proprioception), built by the learner.

@@ -1,0 +1,51 @@
+"""BC (the bootstrap's loss and optimisers) on the demos + DAgger rows; saves a policy."""
+import sys
+
+import numpy as np
+import torch
+
+from dart_drake.rl.bootstrap import load_demos, replan_demo_mpo
+from dart_drake.rl.config import load_train_config
+from dart_drake.rl.dart import _clip_step
+from dart_drake.rl.encoder import to_tensors
+from dart_drake.rl.loop import build_agent, load_planner, save_policy
+
+torch.set_num_threads(1)
+ck, out, updates = sys.argv[1], sys.argv[2], int(sys.argv[3])
+extra = sys.argv[4:]
+config = load_train_config(filename="configs/dart_bootstrap/laptop.yaml")
+agent = build_agent(config)
+env = config.env
+specs = agent.encoder.stored_specs(env.ltl_max_len,
+                                   env.num_points + 15 * env.points_per_finger_link)
+demos, _ = load_demos(config.bootstrap.demos, specs, 26, config.dart.gamma)
+planner = load_planner(ck)
+replan_demo_mpo(planner, demos)
+n = len(demos)
+obs = {k: [v[:n]] for k, v in demos.buffer.obs.items()}
+labels = [demos.buffer.policy_actions[:n]]
+for path in extra:
+    z = np.load(path)
+    for k in obs:
+        obs[k].append(z[f"obs.{k}"].astype(obs[k][0].dtype))
+    labels.append(z["labels"])
+obs = {k: np.concatenate(v) for k, v in obs.items()}
+labels = np.concatenate(labels)
+print("rows", len(labels), "demo rows", n, flush=True)
+rng = np.random.default_rng(0)
+agent.nets.train()
+for k in range(1, updates + 1):
+    idx = rng.integers(0, len(labels), 256)
+    o = agent.encoder(to_tensors({kk: v[idx] for kk, v in obs.items()}, "cpu"))
+    loss = agent.actor.loss(torch.as_tensor(labels[idx]), o, agent.generator)
+    agent.actor_opt.zero_grad(set_to_none=True)
+    if agent.encoder_opt is not None:
+        agent.encoder_opt.zero_grad(set_to_none=True)
+    loss.backward()
+    _clip_step(agent.actor_opt, list(agent.actor.parameters()), agent.config.grad_clip)
+    _clip_step(agent.encoder_opt, agent.encoder.trainable_parameters(), agent.config.grad_clip)
+    if k % 2000 == 0:
+        print(k, float(loss), flush=True)
+agent.nets.eval()
+save_policy(agent, config, out, planner)
+print("saved", out)

@@ -1,0 +1,72 @@
+"""DAgger round: the policy drives, a shadow oracle labels (with prob beta the oracle's
+action is executed instead). Saves compact obs + labels for BC."""
+import sys
+from dataclasses import replace
+
+import numpy as np
+import torch
+
+from dart_drake.envs.dart_env import DartEnv
+from dart_drake.oracle import run_env_episode
+from dart_drake.rl.demos import RecordingEnv
+from dart_drake.rl.evaluation import action_seed
+from dart_drake.rl.loop import load_agent, load_planner
+
+torch.set_num_threads(1)
+ck, out, beta = sys.argv[1], sys.argv[2], float(sys.argv[3])
+seeds = [int(s) for s in sys.argv[4].split(",")]
+ids = sys.argv[5].split(",") if len(sys.argv) > 5 else None
+agent, config = load_agent(ck)
+planner = load_planner(ck)
+
+
+class PolicyDriven(RecordingEnv):
+    def reset(self, **kw):
+        self._seed = int(kw.get("seed") or 0)
+        self._mix = np.random.default_rng([self._seed, 31337])
+        self._t = 0
+        return super().reset(**kw)
+
+    def step(self, action):
+        label = np.clip(np.asarray(action, np.float64), -1, 1)
+        self.labels.append(label.astype(np.float32))
+        if self._mix.random() < beta:
+            a = label
+        else:
+            a = np.clip(agent.select_action(self.obs[-1], deterministic=True,
+                                            seed=action_seed(self._seed, self._t)), -1, 1)
+        self._t += 1
+        obs, r, term, trunc, info = self.env.step(a)
+        self.obs.append(obs)
+        self.actions.append(np.asarray(a, np.float32))
+        self.rewards.append(float(r))
+        self.terminated.append(bool(term))
+        self.truncated.append(bool(trunc))
+        self.last_info = info
+        return obs, r, term, trunc, info
+
+
+ids = ids or replace(config.env, split="seen", instances=[]).instance_ids()
+rows = {"labels": [], "episode": []}
+obs_parts, succ, e = {}, [], 0
+for iid in ids:
+    cfg = replace(config.env, instances=[iid])
+    cfg.__post_init__()
+    env = PolicyDriven(DartEnv(config=cfg, mpo_provider=planner.mpo_provider(cfg.num_points)))
+    for seed in seeds:
+        res = run_env_episode(env, iid, seed)
+        T = len(env.labels)
+        st = agent.encoder.compact({k: np.stack([np.asarray(o[k]) for o in env.obs[:T]])
+                                    for k in env.obs[0]})
+        for k, v in st.items():
+            obs_parts.setdefault(k, []).append(v)
+        rows["labels"].append(np.stack(env.labels))
+        rows["episode"].append(np.full(T, e))
+        succ.append(bool(res.extra.get("env_is_success", False)))
+        e += 1
+        print(iid, seed, "steps", T, "success", succ[-1], flush=True)
+    env.close()
+np.savez_compressed(out, **{f"obs.{k}": np.concatenate(v) for k, v in obs_parts.items()},
+                    labels=np.concatenate(rows["labels"]), episode=np.concatenate(rows["episode"]),
+                    success=np.array(succ))
+print("saved", out, "episodes", e, "successes", sum(succ))
