@@ -74,6 +74,6 @@ reason: >-
   prediction sample: on the Laptop demos, held out by episode, after 10000 BC updates
   the paper's epsilon target missed the oracle's arm commands by 0.058 (0.276 on first
   frames, where they saturate at +-1 and flip with the object's pose), the clean-action
-  target by 0.025 (0.027), as plain regression does; BC alone then solved 1/33 seen
+  target by 0.025 (0.027), as plain regression does; BC alone then solved 1/66 seen
   validation episodes against 0/33
   (results/train/dart_bootstrap_laptop_pilot/diagnostics/README.md).
