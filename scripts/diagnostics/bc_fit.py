@@ -7,9 +7,13 @@ deterministic tanh-MLP regression on the same encoder, for reference. Prints JSO
 mean |a − label| over the 6 arm dims (the oracle's 20 hand dims are constant) of the
 σ = 0 action on training rows, held-out rows and the episodes' first frames.
 
-  python results/train/dart_bootstrap_laptop_pilot/diagnostics/bc_fit.py \
+  python scripts/diagnostics/bc_fit.py \
       --prediction epsilon --updates 20000 --demos runs/demos/laptop \
       --planner runs/bc_diag/checkpoints/bc_policy.pt
+
+Outputs: results/train/dart_bootstrap_laptop_pilot/diagnostics/. Needs a demo set and a
+trained checkpoint, so it has no ``--test``; tests/test_diagnostics_scripts.py runs
+``--help``.
 """
 
 from __future__ import annotations

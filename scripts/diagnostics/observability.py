@@ -3,8 +3,12 @@ first arm command? Ridge regression (5-fold cross-validated R²) from the stored
 observation of every demo episode's first frame to the object pose (x, y, yaw) and to
 the oracle's 6 arm entries.
 
-  python results/train/dart_bootstrap_laptop_pilot/diagnostics/observability.py \
+  python scripts/diagnostics/observability.py \
       --demos runs/demos/laptop --planner runs/bc_diag/checkpoints/bc_policy.pt
+
+Outputs: results/train/dart_bootstrap_laptop_pilot/diagnostics/. Needs a demo set and a
+trained checkpoint, so it has no ``--test``; tests/test_diagnostics_scripts.py runs
+``--help``.
 """
 
 from __future__ import annotations

@@ -1,6 +1,14 @@
-"""DAgger round: the policy drives, a shadow oracle labels (with prob beta the oracle's
-action is executed instead). Saves compact obs + labels for BC."""
-import sys
+"""DAgger round (the prototype): the policy drives, a shadow oracle labels (with prob beta
+the oracle's action is executed instead). Saves compact obs + labels for BC.
+
+The prototype that produced the DAgger rows of
+results/train/dart_bootstrap_laptop_pilot/diagnostics/README.md (argparse here in place
+of its positional sys.argv). The package's version is ``scripts/collect_demos.py
+--policy CKPT --oracle-share S``. Needs a trained policy, so it has no ``--test``.
+
+  python scripts/diagnostics/dagger_prototype.py POLICY.pt OUT.npz 0.3 100,101,102
+"""
+import argparse
 from dataclasses import replace
 
 import numpy as np
@@ -12,10 +20,18 @@ from dart_drake.rl.demos import RecordingEnv
 from dart_drake.rl.evaluation import action_seed
 from dart_drake.rl.loop import load_agent, load_planner
 
+p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+p.add_argument("policy", help="the driving policy (.pt, with its planner)")
+p.add_argument("out", help="output .npz (obs.<key>, labels, episode, success)")
+p.add_argument("beta", type=float, help="probability per step of executing the oracle")
+p.add_argument("seeds", help="comma-separated episode seeds, per instance")
+p.add_argument("instances", nargs="?", default=None,
+               help="comma-separated instance ids (default: the seen split)")
+a = p.parse_args()
 torch.set_num_threads(1)
-ck, out, beta = sys.argv[1], sys.argv[2], float(sys.argv[3])
-seeds = [int(s) for s in sys.argv[4].split(",")]
-ids = sys.argv[5].split(",") if len(sys.argv) > 5 else None
+ck, out, beta = a.policy, a.out, a.beta
+seeds = [int(s) for s in a.seeds.split(",")]
+ids = a.instances.split(",") if a.instances else None
 agent, config = load_agent(ck)
 planner = load_planner(ck)
 

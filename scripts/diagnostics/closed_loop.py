@@ -4,8 +4,12 @@ phase of the oracle's machine, and how far the lid gets. The episode starts from
 state of a demo episode (same instance, seed and object pose), so step 0 is a training
 observation.
 
-  python results/train/dart_bootstrap_laptop_pilot/diagnostics/closed_loop.py \
+  python scripts/diagnostics/closed_loop.py \
       --checkpoint runs/bc_sample/checkpoints/bc_policy.pt --instance laptop/seen/000 --seed 0
+
+Outputs: results/train/dart_bootstrap_laptop_pilot/diagnostics/. Needs a demo set and a
+trained checkpoint, so it has no ``--test``; tests/test_diagnostics_scripts.py runs
+``--help``.
 """
 
 from __future__ import annotations

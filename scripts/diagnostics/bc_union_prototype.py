@@ -1,5 +1,13 @@
-"""BC (the bootstrap's loss and optimisers) on the demos + DAgger rows; saves a policy."""
-import sys
+"""BC (the bootstrap's loss and optimisers) on the demos + DAgger rows; saves a policy.
+
+The prototype that produced the DAgger policies of
+results/train/dart_bootstrap_laptop_pilot/diagnostics/README.md (argparse here in place
+of its positional sys.argv). The package's version is ``scripts/train.py --steps 0
+--dagger DIR...``. Needs demos and a planner checkpoint, so it has no ``--test``.
+
+  python scripts/diagnostics/bc_union_prototype.py PLANNER.pt OUT.pt 20000 DAGGER1.npz
+"""
+import argparse
 
 import numpy as np
 import torch
@@ -10,9 +18,15 @@ from dart_drake.rl.dart import _clip_step
 from dart_drake.rl.encoder import to_tensors
 from dart_drake.rl.loop import build_agent, load_planner, save_policy
 
+p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+p.add_argument("planner", help="a checkpoint whose planner re-plans the demos' MPO")
+p.add_argument("out", help="the BC policy to write (.pt)")
+p.add_argument("updates", type=int, help="BC updates (batch 256)")
+p.add_argument("dagger", nargs="*", help="DAgger .npz files (dagger_prototype.py)")
+a = p.parse_args()
 torch.set_num_threads(1)
-ck, out, updates = sys.argv[1], sys.argv[2], int(sys.argv[3])
-extra = sys.argv[4:]
+ck, out, updates = a.planner, a.out, a.updates
+extra = a.dagger
 config = load_train_config(filename="configs/dart_bootstrap/laptop.yaml")
 agent = build_agent(config)
 env = config.env
