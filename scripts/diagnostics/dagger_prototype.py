@@ -3,8 +3,10 @@ the oracle's action is executed instead). Saves compact obs + labels for BC.
 
 The prototype that produced the DAgger rows of
 results/train/dart_bootstrap_laptop_pilot/diagnostics/README.md (argparse here in place
-of its positional sys.argv). The package's version is ``scripts/collect_demos.py
---policy CKPT --oracle-share S``. Needs a trained policy, so it has no ``--test``.
+of its positional sys.argv, and ``RecordingEnv``'s DAgger hook in place of its own
+subclass: the same rows, byte for byte, checked on laptop/seen/003 seed 100). The
+package's version is ``scripts/collect_demos.py --policy CKPT --oracle-share S``. Needs a
+trained policy, so it has no ``--test``.
 
   python scripts/diagnostics/dagger_prototype.py POLICY.pt OUT.npz 0.3 100,101,102
 """
@@ -36,30 +38,11 @@ agent, config = load_agent(ck)
 planner = load_planner(ck)
 
 
-class PolicyDriven(RecordingEnv):
-    def reset(self, **kw):
-        self._seed = int(kw.get("seed") or 0)
-        self._mix = np.random.default_rng([self._seed, 31337])
-        self._t = 0
-        return super().reset(**kw)
 
-    def step(self, action):
-        label = np.clip(np.asarray(action, np.float64), -1, 1)
-        self.labels.append(label.astype(np.float32))
-        if self._mix.random() < beta:
-            a = label
-        else:
-            a = np.clip(agent.select_action(self.obs[-1], deterministic=True,
-                                            seed=action_seed(self._seed, self._t)), -1, 1)
-        self._t += 1
-        obs, r, term, trunc, info = self.env.step(a)
-        self.obs.append(obs)
-        self.actions.append(np.asarray(a, np.float32))
-        self.rewards.append(float(r))
-        self.terminated.append(bool(term))
-        self.truncated.append(bool(trunc))
-        self.last_info = info
-        return obs, r, term, trunc, info
+
+def drive(obs, step, seed):
+    """The policy at σ = 0, seeded per episode and step (as evaluation samples)."""
+    return agent.select_action(obs, deterministic=True, seed=action_seed(seed, step))
 
 
 ids = ids or replace(config.env, split="seen", instances=[]).instance_ids()
@@ -68,7 +51,9 @@ obs_parts, succ, e = {}, [], 0
 for iid in ids:
     cfg = replace(config.env, instances=[iid])
     cfg.__post_init__()
-    env = PolicyDriven(DartEnv(config=cfg, mpo_provider=planner.mpo_provider(cfg.num_points)))
+    # RecordingEnv's DAgger hook: the oracle's own action with probability beta per step
+    env = RecordingEnv(DartEnv(config=cfg, mpo_provider=planner.mpo_provider(cfg.num_points)),
+                       0.0, drive, beta)
     for seed in seeds:
         res = run_env_episode(env, iid, seed)
         T = len(env.labels)
