@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
 # One family's oracle-bootstrapped DART run (dart_bootstrap; PRIVILEGED demonstrations):
-# demos -> training -> curve [-> 20-episode evaluations on seen and unseen of the final
-# policy (eval.json) and of BC alone, before the online phase (eval_bc.json)].
-# Usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]    (EVAL=1 also evaluates)
+# oracle demos -> [DAgger rounds: BC alone on what is there so far, then that policy drives
+# while the oracle labels] -> training (bootstrap phases on all of it + the online phase)
+# -> curve [-> 20-episode evaluations on seen and unseen of the final policy (eval.json)
+# and of BC alone, before the online phase (eval_bc.json)].
+# Usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]
+#   EVAL=1          also evaluate (20 episodes per instance, both splits, σ = 0)
+#   DAGGER=R        DAgger rounds before training (default 0)
+#   DAGGER_EPISODES episodes per instance per round (default 5), seeds 100·r + 0..N-1
+#   DAGGER_SHARE    the oracle's share of the executed steps in a round (default 0.3)
+#   STEPS=N         online env steps (default: the config's env_steps)
 # Every step resumes: finished demo shards are skipped, an existing checkpoint is resumed.
 # Demo episodes and noise: the config's bootstrap section.
 set -euo pipefail
@@ -11,18 +18,41 @@ fam=${1:?usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]}
 out=${2:-runs/dart_bootstrap_${fam}}
 cfg=configs/dart_bootstrap/${fam}.yaml
 py=${PYTHON:-.venv/bin/python}
+rounds=${DAGGER:-0}
 [ -f "$cfg" ] || { echo "no config $cfg" >&2; exit 2; }
 demos=$($py -c "from dart_drake.rl.config import load_train_config as l; print(l('$cfg').bootstrap.demos)")
 start=$(date +%s)
-$py scripts/collect_demos.py --config "$cfg" --seed 0 --out "$demos" --workers 2
+stamp() { echo "[$(date +%T)] $*"; }
+stamp "oracle demos -> $demos"
+$py scripts/collect_demos.py --config "$cfg" --seed 0 --out "$demos" --workers 2 --no-progress
+dagger=()
+for r in $(seq 1 "$rounds"); do
+    bc="$out/dagger_bc$((r - 1))"
+    stamp "DAgger round $r: BC alone on ${#dagger[@]} earlier rounds -> $bc"
+    [ -f "$bc/checkpoints/bc_policy.pt" ] || \
+        $py scripts/train.py --config "$cfg" --out "$bc" --steps 0 --no-progress \
+            ${dagger[@]:+--dagger "${dagger[@]}"}
+    dir="${demos}_dagger$r"
+    stamp "DAgger round $r: the BC policy drives, the oracle labels -> $dir"
+    $py scripts/collect_demos.py --config "$cfg" --seed $((100 * r)) --out "$dir" --workers 2 \
+        --episodes-per-instance "${DAGGER_EPISODES:-5}" --policy "$bc/checkpoints/bc_policy.pt" \
+        --oracle-share "${DAGGER_SHARE:-0.3}" --no-progress
+    dagger+=("$dir")
+done
 resume=()
 [ -f "$out/checkpoints/last.pt" ] && resume=(--resume)
-$py scripts/train.py --config "$cfg" --out "$out" "${resume[@]}"
+steps=()
+[ -n "${STEPS:-}" ] && steps=(--steps "$STEPS")
+stamp "training -> $out"
+$py scripts/train.py --config "$cfg" --out "$out" --no-progress "${resume[@]}" "${steps[@]}" \
+    ${dagger[@]:+--dagger "${dagger[@]}"}
 $py scripts/plot_training.py --run "$out"
-echo "demos + training: $(( $(date +%s) - start )) s wall" | tee "$out/wall_time.txt"
+echo "demos + DAgger rounds + training: $(( $(date +%s) - start )) s wall" | tee "$out/wall_time.txt"
 if [ "${EVAL:-0}" = 1 ]; then
     for which in last:eval bc_policy:eval_bc; do
+        stamp "evaluating ${which%%:*}.pt -> $out/${which#*:}.json"
         $py scripts/evaluate.py --checkpoint "$out/checkpoints/${which%%:*}.pt" --split both \
             --episodes-per-instance 20 --workers 2 --no-progress --out "$out/${which#*:}.json"
     done
 fi
+stamp "done: $(( $(date +%s) - start )) s wall in all"
