@@ -1,0 +1,100 @@
+"""The per-family table of results/bootstrap.md (oracle-bootstrapped DART, issue 14).
+
+Each family's committed run folder ``<train>/dart_bootstrap_<family>/`` holds
+``eval.json`` (the final policy) and ``eval_bc.json`` (BC alone, before the online phase),
+both from ``scripts/evaluate.py`` (σ = 0, 20 episodes per instance, seen and unseen),
+``bootstrap.json`` (the demo set's manifest), ``metrics.csv`` and ``wall_time.txt``.
+:func:`render_table` puts them beside the paper's DART row and the oracle's own rates
+(``results/oracle.json``); families without a run show "—".
+
+CLI: ``scripts/bootstrap_table.py``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from pathlib import Path
+
+from dart_drake.families import family_names
+
+# The paper's DART row: success rates (seen, unseen) and total training hours (RTX 3090).
+PAPER_DART = {"toilet": (0.944, 0.626), "faucet": (0.836, 0.587), "laptop": (0.952, 0.872),
+              "trashcan": (0.733, 0.633), "dispenser": (0.880, 0.420), "box": (0.861, 0.710)}
+PAPER_HOURS = {"toilet": 11.883, "faucet": 15.432, "laptop": 23.020, "trashcan": 11.574,
+               "dispenser": 14.172, "box": 22.281}
+SPLITS = ("seen", "unseen")
+
+
+def _rates(path: Path) -> dict[str, tuple[float, int, int]] | None:
+    """split -> (success rate, successes, episodes) of an evaluate.py JSON, or None."""
+    if not path.exists():
+        return None
+    data = json.loads(path.read_text())
+    out = {}
+    for split, rec in data["splits"].items():
+        n = len(rec["per_instance"]) * int(data["episodes_per_instance"])
+        rate = float(rec["success_rate"])
+        out[split] = (rate, round(rate * n), n)
+    return out
+
+
+def _cell(rates: dict | None) -> str:
+    if rates is None:
+        return "—"
+    return " / ".join(f"{rates[s][0]:.3f} ({rates[s][1]}/{rates[s][2]})" if s in rates
+                      else "—" for s in SPLITS)
+
+
+def _online_steps(run: Path) -> int:
+    with open(run / "metrics.csv") as f:
+        return max((int(float(r["env_steps"])) for r in csv.DictReader(f)), default=0)
+
+
+def _wall(run: Path) -> str:
+    path = run / "wall_time.txt"
+    m = re.search(r"(\d+) s wall", path.read_text()) if path.exists() else None
+    return f"{int(m.group(1)) / 60:.0f} min" if m else "—"
+
+
+def _budget(run: Path) -> str:
+    manifest = json.loads((run / "bootstrap.json").read_text())["demo_manifest"]
+    dagger = manifest.get("dagger", [])
+    eps = f"{manifest['successful_episodes']}"
+    if dagger:
+        eps += " + " + " + ".join(str(d["episodes"]) for d in dagger)
+    return f"{eps} / {_online_steps(run)}"
+
+
+def family_row(family: str, train: Path, oracle: dict) -> str:
+    """One Markdown table row: paper, oracle, BC alone, final policy, budget, wall time."""
+    paper = PAPER_DART.get(family)
+    paper_cell = f"{paper[0]:.3f} / {paper[1]:.3f}" if paper else "— (not in the paper's row)"
+    orc = oracle.get(family, {})
+    oracle_cell = " / ".join(f"{orc[s]['success_rate']:.3f}" if s in orc else "—"
+                             for s in SPLITS) if orc else "—"
+    run = train / f"dart_bootstrap_{family}"
+    final, bc = _rates(run / "eval.json"), _rates(run / "eval_bc.json")
+    beats = "—"
+    if final is not None and paper is not None:
+        beats = " / ".join("yes" if final[s][0] >= p else "no"
+                           for s, p in zip(SPLITS, paper, strict=True))
+    budget = _budget(run) if (run / "bootstrap.json").exists() else "—"
+    wall = _wall(run) if run.is_dir() else "—"
+    hours = f"{PAPER_HOURS[family]:.3f}" if family in PAPER_HOURS else "—"
+    return (f"| {family} | {paper_cell} | {oracle_cell} | {_cell(bc)} | {_cell(final)} | "
+            f"{beats} | {budget} | {wall} | {hours} |")
+
+
+def render_table(train: Path, oracle_json: Path) -> str:
+    """The Markdown table: the paper's families in its order, then the other registered
+    ones."""
+    oracle = json.loads(oracle_json.read_text())["summary"]
+    rows = ["| family | paper DART seen / unseen | oracle seen / unseen | BC alone seen / "
+            "unseen | dart_bootstrap seen / unseen | ≥ paper seen / unseen | demo episodes "
+            "(oracle + DAgger) / online env steps | wall time (demos + training) | paper h |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    order = [*PAPER_DART, *(f for f in family_names() if f not in PAPER_DART)]
+    rows += [family_row(f, train, oracle) for f in order]
+    return "\n".join(rows)

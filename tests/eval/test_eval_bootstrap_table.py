@@ -1,0 +1,68 @@
+"""dart_drake/eval/bootstrap_table.py and scripts/bootstrap_table.py: results/bootstrap.md's
+per-family table is computed from the committed run folders, so its numbers are the
+files' numbers."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from dart_drake.eval.bootstrap_table import family_row, render_table
+
+ROOT = Path(__file__).resolve().parents[2]
+ORACLE = {"faucet": {"seen": {"success_rate": 1.0}, "unseen": {"success_rate": 0.95}}}
+
+
+def _eval(path: Path, seen: list[float], unseen: list[float], eps: int = 20) -> None:
+    splits = {s: {"success_rate": sum(r) / len(r),
+                  "per_instance": {f"faucet/{s}/{i:03d}": v for i, v in enumerate(r)}}
+              for s, r in (("seen", seen), ("unseen", unseen))}
+    path.write_text(json.dumps({"episodes_per_instance": eps, "splits": splits}))
+
+
+def _run(train: Path) -> Path:
+    run = train / "dart_bootstrap_faucet"
+    run.mkdir(parents=True)
+    _eval(run / "eval.json", [1.0, 0.9], [0.5, 0.6])       # 38/40, 22/40
+    _eval(run / "eval_bc.json", [0.5, 0.5], [0.25, 0.25])  # 20/40, 10/40
+    manifest = {"successful_episodes": 220, "dagger": [{"episodes": 55}]}
+    (run / "bootstrap.json").write_text(json.dumps({"demo_manifest": manifest}))
+    (run / "metrics.csv").write_text("env_steps,wall_s,name,value\n0,1,a,1\n"
+                                     "20010,900,b,2\n19000,800,c,3\n")
+    (run / "wall_time.txt").write_text("demos + DAgger rounds + training: 1800 s wall\n")
+    return run
+
+
+def test_row_reads_the_run_folder(tmp_path):
+    _run(tmp_path)
+    row = family_row("faucet", tmp_path, ORACLE)
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells == ["faucet", "0.836 / 0.587", "1.000 / 0.950",
+                     "0.500 (20/40) / 0.250 (10/40)", "0.950 (38/40) / 0.550 (22/40)",
+                     "yes / no", "220 + 55 / 20010", "30 min", "15.432"]
+
+
+def test_families_without_a_run_show_dashes(tmp_path):
+    row = family_row("toilet", tmp_path, {})
+    assert row.count("—") == 6 and "0.944 / 0.626" in row and "11.883" in row
+    assert "not in the paper" in family_row("bucket", tmp_path, {})
+
+
+def test_table_has_every_family_once(tmp_path):
+    _run(tmp_path)
+    oracle = tmp_path / "oracle.json"
+    oracle.write_text(json.dumps({"summary": ORACLE}))
+    lines = render_table(tmp_path, oracle).splitlines()
+    fams = [ln.split("|")[1].strip() for ln in lines[2:]]
+    assert fams[:6] == ["toilet", "faucet", "laptop", "trashcan", "dispenser", "box"]
+    assert len(fams) == len(set(fams)) and {"bucket", "drawer"} <= set(fams)
+
+
+def test_script_smoke_and_bad_path():
+    script = ROOT / "scripts" / "bootstrap_table.py"
+    res = subprocess.run([sys.executable, str(script), "--test"], capture_output=True,
+                         text=True, timeout=300, cwd=ROOT)
+    assert res.returncode == 0 and "test ok" in res.stdout, res.stderr
+    res = subprocess.run([sys.executable, str(script), "--train", "/no/such/dir"],
+                         capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert res.returncode == 2 and "/no/such/dir" in res.stderr
