@@ -1,8 +1,8 @@
 #!/usr/bin/env python
 """Print the per-family Markdown table of results/bootstrap.md from the committed
 dart_bootstrap runs (results/train/dart_bootstrap_<family>/: eval.json, eval_bc.json,
-bootstrap.json, metrics.csv, wall_time.txt) beside the paper's DART row and the oracle's
-rates (results/oracle.json); dart_drake/eval/bootstrap_table.py.
+bootstrap.json, metrics.csv, the demo and DAgger manifests) beside the paper's DART row
+and the oracle's rates (results/oracle.json); dart_drake/eval/bootstrap_table.py.
 
     python scripts/bootstrap_table.py [--train results/train] [--oracle results/oracle.json]
     python scripts/bootstrap_table.py --test     # smoke: the committed files, checked

@@ -3,7 +3,8 @@
 Each family's committed run folder ``<train>/dart_bootstrap_<family>/`` holds
 ``eval.json`` (the final policy) and ``eval_bc.json`` (BC alone, before the online phase),
 both from ``scripts/evaluate.py`` (σ = 0, 20 episodes per instance, seen and unseen),
-``bootstrap.json`` (the demo set's manifest), ``metrics.csv`` and ``wall_time.txt``.
+``bootstrap.json`` (the demo set's manifest), ``metrics.csv``, the demo and DAgger
+manifests and each DAgger round's BC record (``dagger_bc<r>_bootstrap.json``).
 :func:`render_table` puts them beside the paper's DART row and the oracle's own rates
 (``results/oracle.json``); families without a run show "—".
 
@@ -14,7 +15,6 @@ from __future__ import annotations
 
 import csv
 import json
-import re
 from pathlib import Path
 
 from dart_drake.families import family_names
@@ -47,15 +47,24 @@ def _cell(rates: dict | None) -> str:
                       else "—" for s in SPLITS)
 
 
-def _online_steps(run: Path) -> int:
+def _metrics_max(run: Path, column: str) -> float:
     with open(run / "metrics.csv") as f:
-        return max((int(float(r["env_steps"])) for r in csv.DictReader(f)), default=0)
+        return max((float(r[column]) for r in csv.DictReader(f)), default=0.0)
 
 
 def _wall(run: Path) -> str:
-    path = run / "wall_time.txt"
-    m = re.search(r"(\d+) s wall", path.read_text()) if path.exists() else None
-    return f"{int(m.group(1)) / 60:.0f} min" if m else "—"
+    """Minutes of wall time of every step, summed from their own records: the oracle demos
+    and each DAgger round's collection (``*manifest.json``: ``collect_wall_s``), each
+    round's BC (``dagger_bc*_bootstrap.json``) and the training run (``metrics.csv``).
+    Summed because steps of different families may share the cores concurrently."""
+    manifests = sorted(run.glob("*manifest.json"))
+    if not manifests or not (run / "metrics.csv").exists():
+        return "—"
+    wall = sum(float(json.loads(m.read_text())["collect_wall_s"]) for m in manifests)
+    wall += sum(float(json.loads(b.read_text())["metrics"]["bootstrap/wall_with_eval_s"])
+                for b in run.glob("dagger_bc*_bootstrap.json"))
+    wall += _metrics_max(run, "wall_s")
+    return f"{wall / 60:.0f} min"
 
 
 def _budget(run: Path) -> str:
@@ -64,7 +73,7 @@ def _budget(run: Path) -> str:
     eps = f"{manifest['successful_episodes']}"
     if dagger:
         eps += " + " + " + ".join(str(d["episodes"]) for d in dagger)
-    return f"{eps} / {_online_steps(run)}"
+    return f"{eps} / {int(_metrics_max(run, 'env_steps'))}"
 
 
 def family_row(family: str, train: Path, oracle: dict) -> str:
@@ -93,7 +102,8 @@ def render_table(train: Path, oracle_json: Path) -> str:
     oracle = json.loads(oracle_json.read_text())["summary"]
     rows = ["| family | paper DART seen / unseen | oracle seen / unseen | BC alone seen / "
             "unseen | dart_bootstrap seen / unseen | ≥ paper seen / unseen | demo episodes "
-            "(oracle + DAgger) / online env steps | wall time (demos + training) | paper h |",
+            "(oracle + DAgger) / online env steps | wall time (demos, DAgger, training) | "
+            "paper h |",
             "|---|---|---|---|---|---|---|---|---|"]
     order = [*PAPER_DART, *(f for f in family_names() if f not in PAPER_DART)]
     rows += [family_row(f, train, oracle) for f in order]

@@ -29,7 +29,10 @@ def _run(train: Path) -> Path:
     (run / "bootstrap.json").write_text(json.dumps({"demo_manifest": manifest}))
     (run / "metrics.csv").write_text("env_steps,wall_s,name,value\n0,1,a,1\n"
                                      "20010,900,b,2\n19000,800,c,3\n")
-    (run / "wall_time.txt").write_text("demos + DAgger rounds + training: 1800 s wall\n")
+    (run / "demos_manifest.json").write_text(json.dumps({"collect_wall_s": 300.0}))
+    (run / "dagger1_manifest.json").write_text(json.dumps({"collect_wall_s": 120.0}))
+    metrics = {"metrics": {"bootstrap/wall_with_eval_s": 480.0}}
+    (run / "dagger_bc0_bootstrap.json").write_text(json.dumps(metrics))
     return run
 
 
