@@ -64,11 +64,14 @@ def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray] | None,
     """One episode; ``act(obs, step)`` gives the action, or ``act=None``: the env's
     diagrams hold the policy (``DartEnv(policy_factory=...)``, its episode seed ``seed``)
     and ``step_policy`` advances. Returns the episode record (with ``actions``, the
-    first ``record_actions`` actions applied, when > 0)."""
+    first ``record_actions`` actions applied, when > 0). ``max_stage`` (the reward's
+    stage: 1 reach, 2 near, 3 firm contact), ``max_progress`` and ``ltl_violated`` say how
+    far a failed episode got."""
     options = {"instance_id": instance_id, **({} if act is not None
                                               else {"policy_seed": int(seed)})}
     obs, info = env.reset(seed=seed, options=options)
     total, step, success, failure, actions = 0.0, 0, False, None, []
+    max_stage, max_progress = 0, 0.0
     while True:
         if act is None:
             obs, reward, term, trunc, info = env.step_policy()
@@ -81,12 +84,15 @@ def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray] | None,
         total += reward
         step += 1
         success = success or bool(info.get("is_success", False))
+        max_stage = max(max_stage, int(info.get("stage", 0)))
+        max_progress = max(max_progress, float(info.get("progress", 0.0)))
         if term or trunc:
             failure = info.get("failure")
             break
     record = {"instance": instance_id, "seed": int(seed), "success": bool(success),
               "steps": step, "return": float(total), "instruction": info.get("instruction"),
-              "failure": failure}
+              "failure": failure, "max_stage": max_stage, "max_progress": max_progress,
+              "ltl_violated": bool(info.get("ltl_violated", False))}
     if record_actions:
         record["actions"] = actions
     return record
