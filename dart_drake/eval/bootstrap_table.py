@@ -47,23 +47,27 @@ def _cell(rates: dict | None) -> str:
                       else "—" for s in SPLITS)
 
 
-def _metrics_max(run: Path, column: str) -> float:
+def _online_max(run: Path, column: str) -> float:
+    """The largest ``column`` over metrics.csv's online rows (env_steps > 0; the bootstrap
+    phases log at env step 0, and the online phase's wall clock starts after them)."""
     with open(run / "metrics.csv") as f:
-        return max((float(r[column]) for r in csv.DictReader(f)), default=0.0)
+        return max((float(r[column]) for r in csv.DictReader(f) if float(r["env_steps"]) > 0),
+                   default=0.0)
 
 
 def _wall(run: Path) -> str:
     """Minutes of wall time of every step, summed from their own records: the oracle demos
-    and each DAgger round's collection (``*manifest.json``: ``collect_wall_s``), each
-    round's BC (``dagger_bc*_bootstrap.json``) and the training run (``metrics.csv``).
-    Summed because steps of different families may share the cores concurrently."""
+    and each DAgger round's collection (``*manifest.json``: ``collect_wall_s``), the
+    bootstrap phases of each round's BC and of the run (``*bootstrap.json``) and the online
+    phase (``metrics.csv``). Summed because steps of different families may share the
+    cores concurrently."""
     manifests = sorted(run.glob("*manifest.json"))
     if not manifests or not (run / "metrics.csv").exists():
         return "—"
     wall = sum(float(json.loads(m.read_text())["collect_wall_s"]) for m in manifests)
     wall += sum(float(json.loads(b.read_text())["metrics"]["bootstrap/wall_with_eval_s"])
-                for b in run.glob("dagger_bc*_bootstrap.json"))
-    wall += _metrics_max(run, "wall_s")
+                for b in run.glob("*bootstrap.json"))
+    wall += _online_max(run, "wall_s")
     return f"{wall / 60:.0f} min"
 
 
@@ -73,7 +77,7 @@ def _budget(run: Path) -> str:
     eps = f"{manifest['successful_episodes']}"
     if dagger:
         eps += " + " + " + ".join(str(d["episodes"]) for d in dagger)
-    return f"{eps} / {int(_metrics_max(run, 'env_steps'))}"
+    return f"{eps} / {int(_online_max(run, 'env_steps'))}"
 
 
 def family_row(family: str, train: Path, oracle: dict) -> str:

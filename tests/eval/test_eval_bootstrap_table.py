@@ -26,9 +26,10 @@ def _run(train: Path) -> Path:
     _eval(run / "eval.json", [1.0, 0.9], [0.5, 0.6])       # 38/40, 22/40
     _eval(run / "eval_bc.json", [0.5, 0.5], [0.25, 0.25])  # 20/40, 10/40
     manifest = {"successful_episodes": 220, "dagger": [{"episodes": 55}]}
-    (run / "bootstrap.json").write_text(json.dumps({"demo_manifest": manifest}))
-    (run / "metrics.csv").write_text("env_steps,wall_s,name,value\n0,1,a,1\n"
-                                     "20010,900,b,2\n19000,800,c,3\n")
+    (run / "bootstrap.json").write_text(json.dumps(
+        {"demo_manifest": manifest, "metrics": {"bootstrap/wall_with_eval_s": 500.0}}))
+    (run / "metrics.csv").write_text("env_steps,wall_s,name,value\n0,500,a,1\n"
+                                     "20010,400,b,2\n19000,380,c,3\n")
     (run / "demos_manifest.json").write_text(json.dumps({"collect_wall_s": 300.0}))
     (run / "dagger1_manifest.json").write_text(json.dumps({"collect_wall_s": 120.0}))
     metrics = {"metrics": {"bootstrap/wall_with_eval_s": 480.0}}
