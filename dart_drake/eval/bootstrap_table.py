@@ -112,3 +112,38 @@ def render_table(train: Path, oracle_json: Path) -> str:
     order = [*PAPER_DART, *(f for f in family_names() if f not in PAPER_DART)]
     rows += [family_row(f, train, oracle) for f in order]
     return "\n".join(rows)
+
+
+FAILURE_MODES = ("instruction violated", "never near (stage 1)",
+                 "near, no firm contact (stage 2)", "firm contact, unfinished (stage 3)")
+
+
+def failure_mode(episode: dict) -> str | None:
+    """A failed episode's mode from its evaluation record (``run_episode``: ``max_stage``,
+    ``ltl_violated``), None for a success or a record without those fields."""
+    if episode["success"] or "max_stage" not in episode:
+        return None
+    if episode["ltl_violated"]:
+        return FAILURE_MODES[0]
+    return FAILURE_MODES[min(max(int(episode["max_stage"]), 1), 3)]
+
+
+def failure_table(train: Path) -> str:
+    """Failed episodes per mode, per family, policy (BC alone, final) and split, of every
+    committed run whose evaluation records carry the stage fields."""
+    rows = ["| family | policy | split | failed | " + " | ".join(FAILURE_MODES) + " |",
+            "|---|---|---|---|" + "---|" * len(FAILURE_MODES)]
+    for run in sorted(train.glob("dart_bootstrap_*")):
+        for name, label in (("eval_bc.json", "BC alone"), ("eval.json", "final")):
+            if not (run / name).exists():
+                continue
+            for split, rec in json.loads((run / name).read_text())["splits"].items():
+                episodes = rec.get("episodes", [])
+                if not episodes or "max_stage" not in episodes[0]:
+                    continue
+                modes = [failure_mode(e) for e in episodes]
+                counts = [modes.count(m) for m in FAILURE_MODES]
+                rows.append(f"| {run.name.removeprefix('dart_bootstrap_')} | {label} | {split} "
+                            f"| {sum(counts)}/{len(modes)} | "
+                            + " | ".join(map(str, counts)) + " |")
+    return "\n".join(rows)

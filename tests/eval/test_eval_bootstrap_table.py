@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import family_row, render_table
+from dart_drake.eval.bootstrap_table import failure_table, family_row, render_table
 
 ROOT = Path(__file__).resolve().parents[2]
 ORACLE = {"faucet": {"seen": {"success_rate": 1.0}, "unseen": {"success_rate": 0.95}}}
@@ -70,3 +70,19 @@ def test_script_smoke_and_bad_path():
     res = subprocess.run([sys.executable, str(script), "--train", "/no/such/dir"],
                          capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert res.returncode == 2 and "/no/such/dir" in res.stderr
+
+
+def test_failure_table_counts_modes(tmp_path):
+    run = _run(tmp_path)
+    eps = [{"success": True, "max_stage": 3, "ltl_violated": False},
+           {"success": False, "max_stage": 1, "ltl_violated": False},
+           {"success": False, "max_stage": 2, "ltl_violated": False},
+           {"success": False, "max_stage": 3, "ltl_violated": False},
+           {"success": False, "max_stage": 3, "ltl_violated": False},
+           {"success": False, "max_stage": 2, "ltl_violated": True}]
+    data = json.loads((run / "eval.json").read_text())
+    data["splits"]["seen"]["episodes"] = eps
+    data["splits"]["unseen"]["episodes"] = [{"success": False}]   # an old record: skipped
+    (run / "eval.json").write_text(json.dumps(data))
+    lines = failure_table(tmp_path).splitlines()
+    assert lines[2:] == ["| faucet | final | seen | 5/6 | 1 | 1 | 1 | 2 |"]
