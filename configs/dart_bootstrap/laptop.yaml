@@ -23,7 +23,7 @@ dart:
   diffusion_steps: 5
   variance: beta
   action_steps: 10
-  action_lr: 0.003     # not DIPO's 0.03: docs/rl.md "Oracle-bootstrapped DART"
+  action_lr: 0.0003    # not DIPO's 0.03 (reason; docs/rl.md "Oracle-bootstrapped DART")
   prediction: sample   # the actor predicts the clean action, not the paper's ε (reason)
 planner: affordance
 bootstrap:
@@ -68,8 +68,15 @@ reason: >-
   (noise 0.1) BC alone solved 0/4 seen episodes after 4000 updates, 1/4 after 12000 and
   1/6 after 20000 (0 unseen) while fitting its training actions: more demos are the
   lever, and a demo step costs half an online step.
-  action_lr 0.003: on the toy task DART's 0.03 destroyed the
-  bootstrapped policy within 500 env steps of the first update, 0.003 kept it (docs/rl.md).
+  action_lr 0.0003: on the toy task DART's 0.03 destroyed the bootstrapped policy within
+  500 env steps of the first update and 0.003 kept it (docs/rl.md), but on Faucet (2026-12-18,
+  action_lr 0.003, 20000 online steps after BC + one DAgger round) the rolling training
+  success fell from 0.83 in the warm-up to 0.29 and the final policy solved 0/360
+  evaluation episodes; scripts/diagnostics/online_drift.py on that run's post-BC
+  checkpoint: 25 online updates moved the sigma-0 action's mean error on held-out DAgger
+  rows from 0.019 to 0.052 at 0.003 (0.047 with the critic's gradient kept out of the
+  encoder, 0.047 with the encoder frozen), to 0.022 at 0.0003 (0.020 after 100), to 0.021
+  with no improvement (results/train/dart_bootstrap_faucet/online_drift.jsonl).
   The 20-episode evaluation (scripts/evaluate.py) is extra.
   prediction sample: on the Laptop demos, held out by episode, after 10000 BC updates
   the paper's epsilon target missed the oracle's arm commands by 0.058 (0.276 on first

@@ -100,6 +100,10 @@ class DartConfig:
       explore_sigma, deploy_sigma: σ of the reverse chain (paper: 1 / 0).
       prediction: what the actor's network predicts: ``"epsilon"`` (the paper's ε) or
         ``"sample"`` (the clean action; ``nn/actor.py``), same chain and sampling.
+      critic_encoder_grad: whether the critic's TD loss also trains the shared encoder
+        (the LTL encoder, and PointNet when fine-tuned). True: the paper's joint training.
+        False: the encoder learns from the denoising loss only (``dart_bootstrap``: keeps
+        the features that behaviour cloning fitted; docs/rl.md).
       seed: seed of the learner's torch generator (noise of updates and exploration).
     """
 
@@ -120,9 +124,13 @@ class DartConfig:
     grad_clip: float = 2.0
     explore_sigma: float = 1.0
     deploy_sigma: float = 0.0
+    critic_encoder_grad: bool = True
     seed: int = 0
 
     def __post_init__(self) -> None:
+        if not isinstance(self.critic_encoder_grad, bool):
+            raise ValueError(f"critic_encoder_grad must be true or false, got "
+                             f"{self.critic_encoder_grad!r}")
         for name in ("hidden", "layers", "diffusion_steps"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:

@@ -137,12 +137,13 @@ class Dart:
             o2 = self.encoder(next_t)
             a2 = self.actor.sample(o2, c.explore_sigma, gen)
             y = rew + c.gamma * (1.0 - term) * self.critic_target.q_min(o2, a2)
-        q1, q2 = self.critic(o, act)
+        shared = self.encoder_opt is not None and c.critic_encoder_grad
+        q1, q2 = self.critic(o if shared else o.detach(), act)
         critic_loss = ((q1 - y) ** 2).mean() + ((q2 - y) ** 2).mean()
         self.critic_opt.zero_grad(set_to_none=True)
         if self.encoder_opt is not None:
             self.encoder_opt.zero_grad(set_to_none=True)
-        critic_loss.backward(retain_graph=self.encoder_opt is not None)
+        critic_loss.backward(retain_graph=shared)
         critic_norm = _clip_step(self.critic_opt, list(self.critic.parameters()), c.grad_clip)
 
         self.critic.requires_grad_(False)

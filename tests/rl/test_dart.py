@@ -9,6 +9,7 @@ import torch
 from rl_helpers import PROP, filled_buffer, tiny_agent
 from torch import nn
 
+from dart_drake.rl.config import DartConfig
 from dart_drake.rl.dart import improve_actions
 
 
@@ -137,3 +138,23 @@ def test_select_action_seeded_is_repeatable_and_deterministic_differs_from_explo
     single = agent.select_action({k: v[0] for k, v in obs.items()}, deterministic=True, seed=5)
     assert single.shape == (3,)
     assert not np.array_equal(a, agent.select_action(obs, deterministic=False, seed=5))
+
+
+def test_critic_encoder_grad_false_keeps_the_td_loss_out_of_the_encoder():
+    def encoder_grad(flag: bool) -> float:
+        agent = tiny_agent(seed=3, critic_encoder_grad=flag)
+        buf = filled_buffer(agent, seed=3)
+        # the denoising loss contributes nothing: what the encoder gets is the critic's
+        agent.actor.loss = lambda a, o, g: o.sum() * 0.0 + sum(
+            p.sum() * 0.0 for p in agent.actor.parameters())
+        agent.update(buf.sample(64, np.random.default_rng(0)))
+        return sum(float(p.grad.abs().sum()) for p in agent.encoder.trainable_parameters()
+                   if p.grad is not None)
+
+    assert encoder_grad(True) > 1e-6
+    assert encoder_grad(False) == 0.0
+
+
+def test_critic_encoder_grad_must_be_a_bool():
+    with pytest.raises(ValueError, match="critic_encoder_grad"):
+        DartConfig(critic_encoder_grad="no")
