@@ -76,3 +76,11 @@ def test_dagger_rounds_chain_bc_policies_and_feed_training(tmp_path):
     assert final[final.index("--out") + 1] == run
     ckpts = [c[c.index("--checkpoint") + 1] for c in calls[-2:]]
     assert ckpts == [f"{run}/checkpoints/last.pt", f"{run}/checkpoints/bc_policy.pt"]
+
+
+def test_existing_evaluations_are_kept(tmp_path):
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "eval_bc.json").write_text("{}")
+    calls = _run(tmp_path, {"EVAL": "1"})
+    evals = [c[c.index("--checkpoint") + 1] for c in calls if _script(c) == "evaluate.py"]
+    assert evals == [f"{tmp_path}/run/checkpoints/last.pt"]
