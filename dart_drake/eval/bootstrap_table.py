@@ -72,11 +72,12 @@ def _wall(run: Path) -> str:
 
 
 def _budget(run: Path) -> str:
+    """Oracle demo episodes kept (+ each DAgger round's episodes, ``dagger<r>_manifest.json``)
+    and the online env steps."""
     manifest = json.loads((run / "bootstrap.json").read_text())["demo_manifest"]
-    dagger = manifest.get("dagger", [])
     eps = f"{manifest['successful_episodes']}"
-    if dagger:
-        eps += " + " + " + ".join(str(d["episodes"]) for d in dagger)
+    for d in sorted(run.glob("dagger*_manifest.json")):
+        eps += f" + {json.loads(d.read_text())['episodes']}"
     return f"{eps} / {int(_online_max(run, 'env_steps'))}"
 
 
@@ -114,18 +115,24 @@ def render_table(train: Path, oracle_json: Path) -> str:
     return "\n".join(rows)
 
 
-FAILURE_MODES = ("instruction violated", "never near (stage 1)",
-                 "near, no firm contact (stage 2)", "firm contact, unfinished (stage 3)")
+FAILURE_MODES = ("instruction violated", "never near (stage 1)", "near, part not moved",
+                 "part moved, unfinished")
+#: progress below this never moved the part (faucet, laptop, ... reach ~1 on success)
+MOVED_PROGRESS = 0.1
 
 
 def failure_mode(episode: dict) -> str | None:
     """A failed episode's mode from its evaluation record (``run_episode``: ``max_stage``,
-    ``ltl_violated``), None for a success or a record without those fields."""
+    the reward's stage 1 = the palm > 0.2 m from the part; ``max_progress``;
+    ``ltl_violated``), None for a success or a record without those fields. Faucet
+    succeeds without firm contact (stage 2), so the modes use progress, not stage 3."""
     if episode["success"] or "max_stage" not in episode:
         return None
     if episode["ltl_violated"]:
         return FAILURE_MODES[0]
-    return FAILURE_MODES[min(max(int(episode["max_stage"]), 1), 3)]
+    if int(episode["max_stage"]) <= 1:
+        return FAILURE_MODES[1]
+    return FAILURE_MODES[2 if float(episode["max_progress"]) < MOVED_PROGRESS else 3]
 
 
 def failure_table(train: Path) -> str:

@@ -25,13 +25,14 @@ def _run(train: Path) -> Path:
     run.mkdir(parents=True)
     _eval(run / "eval.json", [1.0, 0.9], [0.5, 0.6])       # 38/40, 22/40
     _eval(run / "eval_bc.json", [0.5, 0.5], [0.25, 0.25])  # 20/40, 10/40
-    manifest = {"successful_episodes": 220, "dagger": [{"episodes": 55}]}
+    manifest = {"successful_episodes": 220}
     (run / "bootstrap.json").write_text(json.dumps(
         {"demo_manifest": manifest, "metrics": {"bootstrap/wall_with_eval_s": 500.0}}))
     (run / "metrics.csv").write_text("env_steps,wall_s,name,value\n0,500,a,1\n"
                                      "20010,400,b,2\n19000,380,c,3\n")
     (run / "demos_manifest.json").write_text(json.dumps({"collect_wall_s": 300.0}))
-    (run / "dagger1_manifest.json").write_text(json.dumps({"collect_wall_s": 120.0}))
+    (run / "dagger1_manifest.json").write_text(json.dumps({"collect_wall_s": 120.0,
+                                                           "episodes": 55}))
     metrics = {"metrics": {"bootstrap/wall_with_eval_s": 480.0}}
     (run / "dagger_bc0_bootstrap.json").write_text(json.dumps(metrics))
     return run
@@ -74,12 +75,12 @@ def test_script_smoke_and_bad_path():
 
 def test_failure_table_counts_modes(tmp_path):
     run = _run(tmp_path)
-    eps = [{"success": True, "max_stage": 3, "ltl_violated": False},
-           {"success": False, "max_stage": 1, "ltl_violated": False},
-           {"success": False, "max_stage": 2, "ltl_violated": False},
-           {"success": False, "max_stage": 3, "ltl_violated": False},
-           {"success": False, "max_stage": 3, "ltl_violated": False},
-           {"success": False, "max_stage": 2, "ltl_violated": True}]
+    eps = [{"success": True, "max_stage": 2, "max_progress": 1.0, "ltl_violated": False},
+           {"success": False, "max_stage": 1, "max_progress": 0.0, "ltl_violated": False},
+           {"success": False, "max_stage": 2, "max_progress": 0.05, "ltl_violated": False},
+           {"success": False, "max_stage": 3, "max_progress": 0.4, "ltl_violated": False},
+           {"success": False, "max_stage": 2, "max_progress": 0.7, "ltl_violated": False},
+           {"success": False, "max_stage": 2, "max_progress": 0.9, "ltl_violated": True}]
     data = json.loads((run / "eval.json").read_text())
     data["splits"]["seen"]["episodes"] = eps
     data["splits"]["unseen"]["episodes"] = [{"success": False}]   # an old record: skipped
