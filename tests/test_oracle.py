@@ -38,6 +38,10 @@ from dart_drake.oracle.params import HAND_SHAPES, Stroke, hand_vector
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "oracle.py"
 RECORDS = Path(__file__).resolve().parents[1] / "results" / "oracle.json"
 
+#: results/oracle.json was recorded on another machine: progress agrees to ~1e-4 there
+#: (laptop/seen/000: 0.95270 vs 0.95262), the discrete outcome exactly
+PROGRESS_TOL = 2e-3
+
 
 def _view(instance_id: str, seed: int = 0):
     """The privileged view of a reset oracle episode (fast backend)."""
@@ -137,9 +141,11 @@ def test_oracle_solves_a_seen_lid_and_turn_instance(instance_id, seed):
     assert result.success_step is not None and result.success_step <= 250
     assert result.max_progress > 0.95
     got, ref = result.to_dict(), _committed_record(instance_id, seed)
-    for key in ("success", "steps", "success_step", "final_progress", "max_progress",
-                "interventions", "failure", "extra"):
+    for key in ("success", "steps", "success_step", "interventions", "failure", "extra"):
         assert got[key] == ref[key], key
+    # contact amplifies other CPUs' last-bit differences to ~1e-4 over an episode
+    for key in ("final_progress", "max_progress"):
+        assert got[key] == pytest.approx(ref[key], abs=PROGRESS_TOL), key
     assert [list(p) for p in got["phases"]] == ref["phases"]
 
 
@@ -159,8 +165,8 @@ def test_env_backend_solves_a_seen_instance():
     assert result.extra["env_is_success"]  # the env terminated on its own success flag
     assert result.steps == result.success_step
     ref = _committed_record("box/seen/002", 1)
-    assert (result.steps, result.final_progress, result.extra) == (
-        ref["steps"], ref["final_progress"], ref["extra"])
+    assert (result.steps, result.extra) == (ref["steps"], ref["extra"])
+    assert result.final_progress == pytest.approx(ref["final_progress"], abs=PROGRESS_TOL)
 
 
 @pytest.mark.slow

@@ -81,18 +81,34 @@ def record_golden(family: str, steps: int = GOLDEN_STEPS, seed: int = GOLDEN_SEE
     return rec
 
 
-def compare_golden(expected: dict, actual: dict) -> list[str]:
-    """Keys whose arrays differ (exact comparison, NaN-safe); [] when identical."""
+#: floats may differ by this much relative to the array's largest magnitude (at least 1):
+#: the last bits of numpy's BLAS kernels differ between CPUs (~1e-16 relative seen here);
+#: a real change of the env moves them by orders of magnitude more
+GOLDEN_RTOL = 1e-9
+
+
+def compare_golden(expected: dict, actual: dict, rtol: float = GOLDEN_RTOL) -> list[str]:
+    """Keys whose arrays differ, [] when they agree: floats to ``rtol`` of the array's
+    scale (NaN-safe), everything else (integers, flags, the point clouds' digests)
+    exactly."""
     bad = []
     for key in sorted(set(expected) | set(actual)):
         if key not in expected or key not in actual:
             bad.append(f"{key} (missing)")
             continue
         a, b = np.asarray(expected[key]), np.asarray(actual[key])
-        if a.shape != b.shape or not np.array_equal(a, b, equal_nan=a.dtype.kind == "f"):
+        if a.shape != b.shape:
+            bad.append(f"{key} (shape {a.shape} vs {b.shape})")
+            continue
+        if a.dtype.kind == "f" and b.dtype.kind == "f":
+            scale = max(1.0, float(np.nanmax(np.abs(a), initial=0.0)))
+            same = np.isclose(a, b, rtol=0.0, atol=rtol * scale, equal_nan=True)
+        else:
+            same = a == b
+        if not np.all(same):
             where = ""
-            if a.shape == b.shape and a.ndim:
-                rows = np.nonzero(np.any((a != b).reshape(a.shape[0], -1), axis=1))[0]
+            if a.ndim:
+                rows = np.nonzero(~np.all(np.asarray(same).reshape(a.shape[0], -1), axis=1))[0]
                 where = f" first at step {int(rows[0])}" if len(rows) else ""
             bad.append(f"{key}{where}")
     return bad

@@ -263,8 +263,22 @@ def _geometry(p: Part) -> str:
     return f"<{p.kind}><radius>{_f(s[0])}</radius><length>{_f(s[1])}</length></{p.kind}>"
 
 
+#: inertia entries below this fraction of the largest diagonal entry are written as 0:
+#: they are rounding noise (~1e-19 kg m²) whose last bits depend on the CPU's BLAS
+#: kernels, and they would make the SDF text (and its committed hash) machine-dependent
+INERTIA_NOISE = 1e-12
+
+
+def clean_inertia(inertia: np.ndarray) -> np.ndarray:
+    """``inertia`` with its rounding-noise entries (:data:`INERTIA_NOISE`) set to 0."""
+    out = np.array(inertia, dtype=float)
+    out[np.abs(out) < INERTIA_NOISE * np.abs(np.diag(out)).max()] = 0.0
+    return out
+
+
 def _link_sdf(link: Link) -> list[str]:
     com, inertia = link.mass_properties()
+    inertia = clean_inertia(inertia)
     out = [f'  <link name="{link.name}">',
            f"    <pose>{_vec(link.xyz)} 0 0 0</pose>",
            "    <inertial>",

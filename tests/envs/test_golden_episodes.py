@@ -1,5 +1,6 @@
-"""The env reproduces the recorded golden episodes bit for bit (observations, rewards,
-LTL and task outputs) — the guard of every refactor of the env. Re-record
+"""The env reproduces the recorded golden episodes (observations, rewards, LTL and task
+outputs; floats to 1e-9 of their scale, the rest exactly) — the guard of every refactor
+of the env. Re-record
 (``python scripts/record_golden.py``) only for a documented, intended change."""
 
 from pathlib import Path
@@ -26,8 +27,13 @@ def test_every_family_has_a_golden_episode():
 
 def test_compare_golden_names_the_changed_key_and_step():
     a = {"reward": np.zeros(5), "x": np.ones(3)}
-    b = {"reward": np.array([0, 0, 1e-12, 0, 0.0]), "x": np.ones(3)}
+    b = {"reward": np.array([0, 0, 1e-6, 0, 0.0]), "x": np.ones(3)}
     assert compare_golden(a, b) == ["reward first at step 2"]
+    # last-bit differences (another CPU's BLAS kernels) pass; digests compare exactly
+    c = {"reward": np.array([0, 0, 1e-15, 0, 0.0]), "x": np.ones(3) * (1 + 1e-15)}
+    assert compare_golden(a, c) == []
+    assert compare_golden({"d": np.array(["ab", "cd"])}, {"d": np.array(["ab", "ce"])}) \
+        == ["d first at step 1"]
     assert compare_golden(a, {"reward": np.zeros(5)}) == ["x (missing)"]
 
 
