@@ -38,6 +38,7 @@ bootstrap:
   planner_rounds: 10
   demo_share: 0.25
   improve_demo_actions: false
+  critic_only_updates: 500   # the online phase's first updates train the critics alone (reason)
   eval_after_bc: true
 env_steps: 80000
 workers: 2
@@ -77,6 +78,10 @@ reason: >-
   rows from 0.019 to 0.052 at 0.003 (0.047 with the critic's gradient kept out of the
   encoder, 0.047 with the encoder frozen), to 0.022 at 0.0003 (0.020 after 100), to 0.021
   with no improvement (results/train/dart_bootstrap_faucet/online_drift.jsonl).
+  critic_only_updates 500 (of the 1125 updates of a 20000-step online phase; 2026-12-19):
+  on Faucet and Dispenser, improving actions from the first online update on a critic
+  warm-started from the demos' Monte-Carlo returns took BC's 0.727 / 0.691 seen success to
+  0.255 / 0.223 (results/bootstrap.md); the critics first learn TD on online data.
   The 20-episode evaluation (scripts/evaluate.py) is extra.
   prediction sample: on the Laptop demos, held out by episode, after 10000 BC updates
   the paper's epsilon target missed the oracle's arm commands by 0.058 (0.276 on first

@@ -327,9 +327,11 @@ def run_bootstrap(agent: Dart, demos: DemoSet, config, rng: np.random.Generator,
 # ---- the online phase ------------------------------------------------------------------
 def mixed_train_step(agent: Dart, buffer: ReplayBuffer, demos: DemoSet, batch_size: int,
                      demo_share: float, rng: np.random.Generator,
-                     improve_demo_actions: bool = False) -> dict[str, float]:
+                     improve_demo_actions: bool = False,
+                     critic_only: bool = False) -> dict[str, float]:
     """One DART update on online rows + ``round(demo_share · batch_size)`` demo rows;
-    only the online rows' improved actions are written back (module docstring)."""
+    only the online rows' improved actions are written back (module docstring).
+    ``critic_only``: the critics' TD step alone (``bootstrap.critic_only_updates``)."""
     n_demo = int(round(demo_share * batch_size))
     n_on = batch_size - n_demo
     on = buffer.sample(n_on, rng)
@@ -344,8 +346,9 @@ def mixed_train_step(agent: Dart, buffer: ReplayBuffer, demos: DemoSet, batch_si
             batch[key] = np.concatenate([on[key], de[key]])
         if not improve_demo_actions:
             batch["keep_actions"] = np.arange(batch_size) >= n_on
-    metrics = agent.update(batch)
-    buffer.write_actions(on["index"], batch["improved_actions"][:n_on])
+    metrics = agent.update(batch, actor_step=not critic_only)
+    if not critic_only:
+        buffer.write_actions(on["index"], batch["improved_actions"][:n_on])
     return metrics
 
 

@@ -181,6 +181,10 @@ class BootstrapConfig:
       improve_demo_actions: False (default): action improvement never rewrites the
         oracle's actions (the denoiser keeps fitting them); True treats them as online
         data (improved in the batch, still not written back to the demo set).
+      critic_only_updates: the first N online updates step only the critics (TD on the
+        mixed batches, ǒ detached); the actor, the encoder and the buffer's actions stay
+        as BC left them, so action improvement starts on a critic that has seen online
+        data (0: DART's updates from the first).
       eval_after_bc: evaluate (seen and unseen, the config's eval settings) right after
         the bootstrap phases, before any online step: what BC alone achieves.
       log_every: bootstrap updates between ``bootstrap/...`` metric rows.
@@ -200,6 +204,7 @@ class BootstrapConfig:
     planner_rounds: int = 5
     demo_share: float = 0.25
     improve_demo_actions: bool = False
+    critic_only_updates: int = 0
     eval_after_bc: bool = True
     log_every: int = 100
 
@@ -210,7 +215,7 @@ class BootstrapConfig:
         for d in self.dagger:
             if not isinstance(d, str) or not d:
                 raise ValueError(f"bootstrap.dagger entries must be directories, got {d!r}")
-        for name in ("bc_updates", "critic_updates", "planner_rounds"):
+        for name in ("bc_updates", "critic_updates", "planner_rounds", "critic_only_updates"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"bootstrap.{name} must be an int >= 0, got {v!r}")

@@ -15,6 +15,9 @@ One :meth:`Dart.update` on a replay batch, in DIPO's order:
 4. Denoiser (Eq. 10): the denoising loss on the improved actions; actor and encoder step.
 5. Target critic: θ̄ ← (1 − τ) θ̄ + τ θ.
 
+``update(batch, actor_step=False)`` runs 2 and 5 only (``rl/bootstrap.py``'s critic-only
+start of the online phase).
+
 Policy API: :meth:`reset`, :meth:`select_action`, :meth:`update`,
 :meth:`state_dict` / :meth:`load_state_dict`.
 """
@@ -117,12 +120,15 @@ class Dart:
         return a[0] if single else a
 
     # ---- learning ----------------------------------------------------------------------
-    def update(self, batch: dict) -> dict[str, float]:
+    def update(self, batch: dict, actor_step: bool = True) -> dict[str, float]:
         """One update on a replay batch (``ReplayBuffer.sample``'s dict). Puts the
         improved actions in ``batch["improved_actions"]`` (numpy) for the write-back;
         returns the metrics (``train/...``). An optional ``batch["keep_actions"]`` (B,)
         bool marks rows whose policy actions are not improved (the denoiser fits them
-        as stored: the oracle's demonstrations of ``rl/bootstrap.py``)."""
+        as stored: the oracle's demonstrations of ``rl/bootstrap.py``). With
+        ``actor_step=False`` only steps 2 and 5 run, on ǒ detached (a critic-only
+        update: actor, encoder and the stored actions stay; ``improved_actions`` are the
+        batch's policy actions)."""
         c, dev, gen = self.config, self.device_, self.generator
         self.nets.train()
         obs_t = to_tensors(batch["obs"], dev)
@@ -137,7 +143,7 @@ class Dart:
             o2 = self.encoder(next_t)
             a2 = self.actor.sample(o2, c.explore_sigma, gen)
             y = rew + c.gamma * (1.0 - term) * self.critic_target.q_min(o2, a2)
-        shared = self.encoder_opt is not None and c.critic_encoder_grad
+        shared = self.encoder_opt is not None and c.critic_encoder_grad and actor_step
         q1, q2 = self.critic(o if shared else o.detach(), act)
         critic_loss = ((q1 - y) ** 2).mean() + ((q2 - y) ** 2).mean()
         self.critic_opt.zero_grad(set_to_none=True)
@@ -145,6 +151,13 @@ class Dart:
             self.encoder_opt.zero_grad(set_to_none=True)
         critic_loss.backward(retain_graph=shared)
         critic_norm = _clip_step(self.critic_opt, list(self.critic.parameters()), c.grad_clip)
+        if not actor_step:
+            self._target_step()
+            batch["improved_actions"] = pol.cpu().numpy()
+            return {"train/critic_loss": float(critic_loss.detach()),
+                    "train/q_mean": float(q1.mean().detach()),
+                    "train/target_mean": float(y.mean()), "train/critic_grad_norm": critic_norm,
+                    "train/critic_only": 1.0}
 
         self.critic.requires_grad_(False)
         try:
@@ -167,11 +180,7 @@ class Dart:
         diffusion_loss.backward()
         actor_norm = _clip_step(self.actor_opt, list(self.actor.parameters()), c.grad_clip)
         _clip_step(self.encoder_opt, self.encoder.trainable_parameters(), c.grad_clip)
-        with torch.no_grad():
-            for p, pt in zip(self.critic.parameters(), self.critic_target.parameters(),
-                             strict=True):
-                pt.lerp_(p, c.tau)
-        self.num_updates += 1
+        self._target_step()
         batch["improved_actions"] = improved.cpu().numpy()
         return {"train/critic_loss": float(critic_loss.detach()), "train/diffusion_loss":
                 float(diffusion_loss.detach()), "train/q_mean": float(q1.mean().detach()),
@@ -179,6 +188,14 @@ class Dart:
                 "train/action_improvement_gain": float((q_after - q_before).mean()),
                 "train/action_shift": float((improved - pol).abs().mean()),
                 "train/critic_grad_norm": critic_norm, "train/actor_grad_norm": actor_norm}
+
+    @torch.no_grad()
+    def _target_step(self) -> None:
+        """Step 5 (Polyak target) and the update count."""
+        for p, pt in zip(self.critic.parameters(), self.critic_target.parameters(),
+                         strict=True):
+            pt.lerp_(p, self.config.tau)
+        self.num_updates += 1
 
     def train_step(self, buffer, batch_size: int, rng: np.random.Generator
                    ) -> dict[str, float]:

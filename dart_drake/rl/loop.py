@@ -249,7 +249,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
                                if demos is None else boot.mixed_train_step(
                                    agent, buffer, demos, config.batch_size,
                                    config.bootstrap.demo_share, rng,
-                                   config.bootstrap.improve_demo_actions))
+                                   config.bootstrap.improve_demo_actions,
+                                   updates < config.bootstrap.critic_only_updates))
                     debt -= 1.0
                     updates += 1
                     n_upd_window += 1

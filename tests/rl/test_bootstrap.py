@@ -76,8 +76,8 @@ def test_mixed_step_improves_online_rows_only():
     batch_rows = []
     orig = agent.update
 
-    def spy(batch):
-        out = orig(batch)
+    def spy(batch, **kw):
+        out = orig(batch, **kw)
         batch_rows.append(batch)
         return out
     agent.update = spy
@@ -88,12 +88,41 @@ def test_mixed_step_improves_online_rows_only():
     np.testing.assert_array_equal(demos.buffer.policy_actions, demos.buffer.actions)
 
 
+def test_critic_only_step_trains_the_critic_and_leaves_actor_encoder_and_buffer():
+    agent = tiny_agent(seed=2)
+    demos = _demos(agent)
+    buf = filled_buffer(agent, 256, seed=2)
+    stored = buf.policy_actions.copy()
+    frozen = {n: p.detach().clone() for n, p in [*agent.actor.named_parameters(),
+                                                  *agent.encoder.named_parameters()]}
+    critic = [p.detach().clone() for p in agent.critic.parameters()]
+    target = [p.detach().clone() for p in agent.critic_target.parameters()]
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        m = mixed_train_step(agent, buf, demos, 32, 0.25, rng, critic_only=True)
+    assert m["train/critic_only"] == 1.0 and "train/diffusion_loss" not in m
+    for n, p in [*agent.actor.named_parameters(), *agent.encoder.named_parameters()]:
+        assert torch.equal(p, frozen[n]), n
+    assert any(not torch.equal(a, b) for a, b in zip(critic, agent.critic.parameters(),
+                                                        strict=True))
+    assert any(not torch.equal(a, b) for a, b in zip(target,
+                                                        agent.critic_target.parameters(),
+                                                        strict=True))
+    np.testing.assert_array_equal(buf.policy_actions, stored)
+    assert agent.num_updates == 3
+    # then a full update moves the actor again
+    mixed_train_step(agent, buf, demos, 32, 0.25, rng)
+    assert any(not torch.equal(p, frozen[n]) for n, p in agent.actor.named_parameters())
+
+
 def test_bootstrap_off_by_default_and_validated():
     assert not load_train_config(filename=str(DEFAULT_TRAIN_CONFIG)).bootstrap.enabled
     with pytest.raises(ValueError, match="demos"):
         BootstrapConfig(enabled=True)
     with pytest.raises(ValueError, match="demo_share"):
         BootstrapConfig(demo_share=1.0)
+    with pytest.raises(ValueError, match="critic_only_updates"):
+        BootstrapConfig(critic_only_updates=-1)
     with pytest.raises(ValueError, match="critic_warm_start"):
         BootstrapConfig(critic_warm_start="td")
 
