@@ -5,8 +5,10 @@
 # -> curve [-> 20-episode evaluations on seen and unseen of the final policy (eval.json)
 # and of BC alone, before the online phase (eval_bc.json)].
 # Usage: scripts/bootstrap_family.sh FAMILY [OUT_DIR]
-#   EVAL=1          also evaluate (20 episodes per instance, both splits, σ = 0; an
-#                   existing eval.json / eval_bc.json is kept)
+#   EVAL=1          also pick between BC alone and the final policy on validation seeds
+#                   (scripts/select_policy.py -> selection.json, checkpoints/selected.pt)
+#                   and evaluate both (20 episodes per instance, both splits, σ = 0;
+#                   existing selection.json / eval.json / eval_bc.json are kept)
 #   DAGGER=R        DAgger rounds before training (default 0)
 #   DAGGER_EPISODES episodes per instance per round (default 5), seeds 100·r + 0..N-1
 #   DAGGER_SHARE    the oracle's share of the executed steps in a round (default 0.3)
@@ -50,6 +52,10 @@ $py scripts/train.py --config "$cfg" --out "$out" --no-progress "${resume[@]}" "
 $py scripts/plot_training.py --run "$out"
 echo "demos + DAgger rounds + training: $(( $(date +%s) - start )) s wall" | tee "$out/wall_time.txt"
 if [ "${EVAL:-0}" = 1 ]; then
+    if [ -f "$out/selection.json" ]; then stamp "$out/selection.json exists"; else
+        stamp "selecting on validation seeds -> $out/selection.json"
+        $py scripts/select_policy.py --run "$out" --workers 2 | tail -3
+    fi
     for which in last:eval bc_policy:eval_bc; do
         [ -f "$out/${which#*:}.json" ] && { stamp "$out/${which#*:}.json exists"; continue; }
         stamp "evaluating ${which%%:*}.pt -> $out/${which#*:}.json"

@@ -54,8 +54,8 @@ def test_dagger_rounds_chain_bc_policies_and_feed_training(tmp_path):
                             "STEPS": "1234", "EVAL": "1"})
     names = [_script(c) for c in calls]
     assert names == ["collect_demos.py", "train.py", "collect_demos.py", "train.py",
-                     "collect_demos.py", "train.py", "plot_training.py", "evaluate.py",
-                     "evaluate.py"]
+                     "collect_demos.py", "train.py", "plot_training.py", "select_policy.py",
+                     "evaluate.py", "evaluate.py"]
     run, demos = str(tmp_path / "run"), str(tmp_path / "demos")
     bc0, round1, bc1, round2, final = calls[1:6]
     # round 1: BC alone on the oracle demos only, then that policy drives
@@ -74,6 +74,8 @@ def test_dagger_rounds_chain_bc_policies_and_feed_training(tmp_path):
     assert final[i + 1:i + 3] == [f"{demos}_dagger1", f"{demos}_dagger2"]
     assert final[final.index("--steps") + 1] == "1234"
     assert final[final.index("--out") + 1] == run
+    select = calls[-3]
+    assert select[select.index("--run") + 1] == run
     ckpts = [c[c.index("--checkpoint") + 1] for c in calls[-2:]]
     assert ckpts == [f"{run}/checkpoints/last.pt", f"{run}/checkpoints/bc_policy.pt"]
 
@@ -81,6 +83,8 @@ def test_dagger_rounds_chain_bc_policies_and_feed_training(tmp_path):
 def test_existing_evaluations_are_kept(tmp_path):
     (tmp_path / "run").mkdir()
     (tmp_path / "run" / "eval_bc.json").write_text("{}")
+    (tmp_path / "run" / "selection.json").write_text("{}")
     calls = _run(tmp_path, {"EVAL": "1"})
+    assert "select_policy.py" not in [_script(c) for c in calls]
     evals = [c[c.index("--checkpoint") + 1] for c in calls if _script(c) == "evaluate.py"]
     assert evals == [f"{tmp_path}/run/checkpoints/last.pt"]
