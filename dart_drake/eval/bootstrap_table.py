@@ -4,7 +4,9 @@ Each family's committed run folder ``<train>/dart_bootstrap_<family>/`` holds
 ``eval.json`` (the final policy) and ``eval_bc.json`` (BC alone, before the online phase),
 both from ``scripts/evaluate.py`` (σ = 0, 20 episodes per instance, seen and unseen),
 ``bootstrap.json`` (the demo set's manifest), ``metrics.csv``, the demo and DAgger
-manifests and each DAgger round's BC record (``dagger_bc<r>_bootstrap.json``).
+manifests and each DAgger round's BC record (``dagger_bc<r>_bootstrap.json``), and
+``selection.json`` when the run chose between the two on validation seeds
+(``scripts/select_policy.py``).
 :func:`render_table` puts them beside the paper's DART row and the oracle's own rates
 (``results/oracle.json``); families without a run show "—".
 
@@ -68,7 +70,31 @@ def _wall(run: Path) -> str:
     wall += sum(float(json.loads(b.read_text())["metrics"]["bootstrap/wall_with_eval_s"])
                 for b in run.glob("*bootstrap.json"))
     wall += _online_max(run, "wall_s")
+    if (run / "selection.json").exists():
+        wall += float(json.loads((run / "selection.json").read_text()).get("wall_s", 0.0))
     return f"{wall / 60:.0f} min"
+
+
+SELECTED_EVAL = {"bc_policy": ("eval_bc.json", "BC alone"), "last": ("eval.json", "final")}
+
+
+def _selection(run: Path) -> tuple[str, dict | None]:
+    """The selection cell (which policy, each candidate's validation successes) and the
+    selected policy's evaluation rates; ("—", None) without ``selection.json``."""
+    if not (run / "selection.json").exists():
+        return "—", None
+    sel = json.loads((run / "selection.json").read_text())
+    name, label = SELECTED_EVAL[sel["selected"]]
+    votes = " vs ".join(f"{c['successes']}/{c['episodes']}"
+                        for c in sel["candidates"].values())
+    return f"{label} ({votes})", _rates(run / name)
+
+
+def _beats(rates: dict | None, paper: tuple[float, float] | None) -> str:
+    if rates is None or paper is None:
+        return "—"
+    return " / ".join("yes" if rates[s][0] >= p else "no"
+                      for s, p in zip(SPLITS, paper, strict=True))
 
 
 def _budget(run: Path) -> str:
@@ -82,7 +108,8 @@ def _budget(run: Path) -> str:
 
 
 def family_row(family: str, train: Path, oracle: dict) -> str:
-    """One Markdown table row: paper, oracle, BC alone, final policy, budget, wall time."""
+    """One Markdown table row: paper, oracle, BC alone, final policy, the validation
+    choice, budget, wall time."""
     paper = PAPER_DART.get(family)
     paper_cell = f"{paper[0]:.3f} / {paper[1]:.3f}" if paper else "— (not in the paper's row)"
     orc = oracle.get(family, {})
@@ -90,15 +117,13 @@ def family_row(family: str, train: Path, oracle: dict) -> str:
                              for s in SPLITS) if orc else "—"
     run = train / f"dart_bootstrap_{family}"
     final, bc = _rates(run / "eval.json"), _rates(run / "eval_bc.json")
-    beats = "—"
-    if final is not None and paper is not None:
-        beats = " / ".join("yes" if final[s][0] >= p else "no"
-                           for s, p in zip(SPLITS, paper, strict=True))
+    chosen, selected = _selection(run)
     budget = _budget(run) if (run / "bootstrap.json").exists() else "—"
     wall = _wall(run) if run.is_dir() else "—"
     hours = f"{PAPER_HOURS[family]:.3f}" if family in PAPER_HOURS else "—"
     return (f"| {family} | {paper_cell} | {oracle_cell} | {_cell(bc)} | {_cell(final)} | "
-            f"{beats} | {budget} | {wall} | {hours} |")
+            f"{_beats(final, paper)} | {chosen} | {_beats(selected, paper)} | {budget} | "
+            f"{wall} | {hours} |")
 
 
 def render_table(train: Path, oracle_json: Path) -> str:
@@ -106,10 +131,11 @@ def render_table(train: Path, oracle_json: Path) -> str:
     ones."""
     oracle = json.loads(oracle_json.read_text())["summary"]
     rows = ["| family | paper DART seen / unseen | oracle seen / unseen | BC alone seen / "
-            "unseen | dart_bootstrap seen / unseen | ≥ paper seen / unseen | demo episodes "
-            "(oracle + DAgger) / online env steps | wall time (demos, DAgger, training) | "
-            "paper h |",
-            "|---|---|---|---|---|---|---|---|---|"]
+            "unseen | dart_bootstrap (final) seen / unseen | final ≥ paper | selected on "
+            "validation (BC vs final successes) | selected ≥ paper | demo episodes "
+            "(oracle + DAgger) / online env steps | wall time (demos, DAgger, training, "
+            "selection) | paper h |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     order = [*PAPER_DART, *(f for f in family_names() if f not in PAPER_DART)]
     rows += [family_row(f, train, oracle) for f in order]
     return "\n".join(rows)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -80,7 +81,7 @@ def select_run(run: str | Path, candidates: list[str], env_config: EnvConfig,
     missing = [str(p) for p in paths.values() if not p.is_file()]
     if missing:
         raise FileNotFoundError(f"no checkpoint {', '.join(missing)}")
-    results, rates = {}, {}
+    results, rates, t0 = {}, {}, time.perf_counter()
     for name, path in paths.items():
         res = evaluate_checkpoint(path, env_config, "seen", episodes_per_instance, seed,
                                   workers, None if progress is None
@@ -96,7 +97,8 @@ def select_run(run: str | Path, candidates: list[str], env_config: EnvConfig,
     report = {"selected": chosen, "split": "seen", "seed": int(seed),
               "episodes_per_instance": int(episodes_per_instance),
               "rule": "highest seen-split success on validation seeds; ties to the last "
-                      "candidate", "candidates": results,
+                      "candidate", "wall_s": time.perf_counter() - t0,
+              "candidates": results,
               "note": "model selection on validation seeds (training instances, seeds "
                       "disjoint from training and evaluation)"}
     (run / "selection.json").write_text(json.dumps(report, indent=1) + "\n")

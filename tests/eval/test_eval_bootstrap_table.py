@@ -44,12 +44,23 @@ def test_row_reads_the_run_folder(tmp_path):
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells == ["faucet", "0.836 / 0.587", "1.000 / 0.950",
                      "0.500 (20/40) / 0.250 (10/40)", "0.950 (38/40) / 0.550 (22/40)",
-                     "yes / no", "220 + 55 / 20010", "30 min", "15.432"]
+                     "yes / no", "—", "—", "220 + 55 / 20010", "30 min", "15.432"]
+
+
+def test_selection_names_the_choice_and_compares_its_evaluation(tmp_path):
+    run = _run(tmp_path)
+    cands = {"bc_policy": {"successes": 25, "episodes": 33},
+             "last": {"successes": 9, "episodes": 33}}
+    (run / "selection.json").write_text(json.dumps({"selected": "bc_policy",
+                                                    "wall_s": 120.0, "candidates": cands}))
+    cells = [c.strip() for c in family_row("faucet", tmp_path, ORACLE).strip("|").split("|")]
+    assert cells[6:8] == ["BC alone (25/33 vs 9/33)", "no / no"]  # BC's 0.500 / 0.250
+    assert cells[9] == "32 min"  # + the selection's 2 min
 
 
 def test_families_without_a_run_show_dashes(tmp_path):
     row = family_row("toilet", tmp_path, {})
-    assert row.count("—") == 6 and "0.944 / 0.626" in row and "11.883" in row
+    assert row.count("—") == 8 and "0.944 / 0.626" in row and "11.883" in row
     assert "not in the paper" in family_row("bucket", tmp_path, {})
 
 
