@@ -94,7 +94,9 @@ def select_run(run: str | Path, candidates: list[str], env_config: EnvConfig,
                          "per_instance": res["per_instance"], "records": res["episodes"]}
     chosen = choose(rates)
     shutil.copyfile(paths[chosen], run / "checkpoints" / f"{SELECTED}.pt")
-    report = {"selected": chosen, "split": "seen", "seed": int(seed),
+    from dart_drake.rl.loop import git_commit
+
+    report = {"selected": chosen, "commit": git_commit(), "split": "seen", "seed": int(seed),
               "episodes_per_instance": int(episodes_per_instance),
               "rule": "highest seen-split success on validation seeds; ties to the last "
                       "candidate", "wall_s": time.perf_counter() - t0,
