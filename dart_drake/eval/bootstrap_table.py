@@ -58,11 +58,12 @@ def _online_max(run: Path, column: str) -> float:
 
 
 def _wall(run: Path) -> str:
-    """Minutes of wall time of every step, summed from their own records: the oracle demos
-    and each DAgger round's collection (``*manifest.json``: ``collect_wall_s``), the
-    bootstrap phases of each round's BC and of the run (``*bootstrap.json``) and the online
-    phase (``metrics.csv``). Summed because steps of different families may share the
-    cores concurrently."""
+    """Minutes of every step, summed from their own records: the oracle demos and each
+    DAgger round's collection (``*manifest.json``: ``collect_wall_s``, the sum of its
+    shards' times, so with 2 workers about twice the collection's wall time), the
+    bootstrap phases of each round's BC and of the run (``*bootstrap.json``), the online
+    phase (``metrics.csv``) and the validation choice (``selection.json``). Summed because
+    steps of different families may share the cores concurrently."""
     manifests = sorted(run.glob("*manifest.json"))
     if not manifests or not (run / "metrics.csv").exists():
         return "—"
@@ -133,8 +134,8 @@ def render_table(train: Path, oracle_json: Path) -> str:
     rows = ["| family | paper DART seen / unseen | oracle seen / unseen | BC alone seen / "
             "unseen | dart_bootstrap (final) seen / unseen | final ≥ paper | selected on "
             "validation (BC vs final successes) | selected ≥ paper | demo episodes "
-            "(oracle + DAgger) / online env steps | wall time (demos, DAgger, training, "
-            "selection) | paper h |",
+            "(oracle + DAgger) / online env steps | time (demos and DAgger summed over "
+            "shards, training, selection) | paper h |",
             "|---|---|---|---|---|---|---|---|---|---|---|"]
     order = [*PAPER_DART, *(f for f in family_names() if f not in PAPER_DART)]
     rows += [family_row(f, train, oracle) for f in order]
