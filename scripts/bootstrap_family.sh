@@ -13,6 +13,8 @@
 #   DAGGER_EPISODES episodes per instance per round (default 5), seeds 100·r + 0..N-1
 #   DAGGER_SHARE    the oracle's share of the executed steps in a round (default 0.3)
 #   STEPS=N         online env steps (default: the config's env_steps)
+#   BC_EVAL_EPISODES episodes per instance of BC alone's evaluation (default 20; fewer
+#                   when the cores are short: a failing episode costs ~8 s of CPU)
 # Every step resumes: finished demo shards are skipped, an existing checkpoint is resumed.
 # Demo episodes and noise: the config's bootstrap section.
 set -euo pipefail
@@ -56,11 +58,12 @@ if [ "${EVAL:-0}" = 1 ]; then
         stamp "selecting on validation seeds -> $out/selection.json"
         $py scripts/select_policy.py --run "$out" --workers 2 | tail -3
     fi
-    for which in last:eval bc_policy:eval_bc; do
-        [ -f "$out/${which#*:}.json" ] && { stamp "$out/${which#*:}.json exists"; continue; }
-        stamp "evaluating ${which%%:*}.pt -> $out/${which#*:}.json"
-        $py scripts/evaluate.py --checkpoint "$out/checkpoints/${which%%:*}.pt" --split both \
-            --episodes-per-instance 20 --workers 2 --no-progress --out "$out/${which#*:}.json"
+    for which in last:eval:20 bc_policy:eval_bc:${BC_EVAL_EPISODES:-20}; do
+        IFS=: read -r ckpt name episodes <<< "$which"
+        [ -f "$out/$name.json" ] && { stamp "$out/$name.json exists"; continue; }
+        stamp "evaluating $ckpt.pt ($episodes episodes per instance) -> $out/$name.json"
+        $py scripts/evaluate.py --checkpoint "$out/checkpoints/$ckpt.pt" --split both \
+            --episodes-per-instance "$episodes" --workers 2 --no-progress --out "$out/$name.json"
     done
 fi
 stamp "done: $(( $(date +%s) - start )) s wall in all"
