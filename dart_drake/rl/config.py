@@ -346,3 +346,5 @@ def smoke_overrides(config: TrainConfig) -> None:
     b = config.bootstrap
     b.bc_updates, b.critic_updates = min(b.bc_updates, 4), min(b.critic_updates, 4)
     b.planner_rounds, b.bc_batch_size, b.log_every = min(b.planner_rounds, 1), 8, 2
+    # a critic-only start, if any, takes one of the run's few updates, not all of them
+    b.critic_only_updates = min(b.critic_only_updates, 1)

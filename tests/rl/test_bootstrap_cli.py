@@ -63,9 +63,9 @@ def test_collect_train_resume_evaluate(tmp_path):
     config = load_train_config(filename=str(CONFIG))
     smoke_overrides(config)
     config.bootstrap.demos, config.env_steps = str(demos), 16
-    # the configs' critic-only start (500 updates) would cover this run's few updates; the
-    # checks below are that the actor's online updates move it away from BC alone
-    config.bootstrap.critic_only_updates = 0
+    # smoke_overrides keeps one of the configs' 500 critic-only updates, so the actor's
+    # later online updates still move it away from BC alone (checked below)
+    assert config.bootstrap.critic_only_updates == 1
     run = tmp_path / "run"
     summary = train(config, run, progress=False)
     assert summary["updates"] > 0 and "eval/bc_seen_success_rate" in summary
