@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import PAPER_DART, failure_table, render_table
+from dart_drake.eval.bootstrap_table import PAPER_DART, failure_table, paired_table, render_table
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -40,6 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     print("\nFailure modes of the failed evaluation episodes (highest reward stage reached):\n")
     print(failure_table(args.train))
+    print("\nBC alone against the final policy on the same instances and seeds:\n")
+    print(paired_table(args.train))
     if args.test:
         missing = [f for f in PAPER_DART if f"| {f} |" not in text]
         if missing:

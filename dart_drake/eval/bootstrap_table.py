@@ -181,3 +181,40 @@ def failure_table(train: Path) -> str:
                             f"| {sum(counts)}/{len(modes)} | "
                             + " | ".join(map(str, counts)) + " |")
     return "\n".join(rows)
+
+
+def paired_table(train: Path) -> str:
+    """BC alone against the final policy on the episodes both evaluations ran (the same
+    instance and seed; BC alone may have run fewer per instance), per family and split:
+    successes, episodes whose highest progress passed the task's success threshold
+    (``task_cls.success_progress``: e.g. the bail raised on Bucket, whose success also
+    needs a lift) and the median highest progress."""
+    from statistics import median
+
+    from dart_drake.families import get_family
+
+    rows = ["| family | split | shared episodes | successes final / BC alone | progress past "
+            "the success threshold final / BC alone | median highest progress final / "
+            "BC alone |", "|---|---|---|---|---|---|"]
+    for run in sorted(train.glob("dart_bootstrap_*")):
+        if not ((run / "eval.json").exists() and (run / "eval_bc.json").exists()):
+            continue
+        family = run.name.removeprefix("dart_bootstrap_")
+        threshold = get_family(family).task_cls.success_progress
+        final, bc = (json.loads((run / n).read_text())["splits"]
+                     for n in ("eval.json", "eval_bc.json"))
+        for split in SPLITS:
+            key = {(e["instance"], e["seed"]): e for e in bc.get(split, {}).get("episodes", [])}
+            pairs = [(e, key[(e["instance"], e["seed"])])
+                     for e in final.get(split, {}).get("episodes", [])
+                     if (e["instance"], e["seed"]) in key]
+            if not pairs or "max_progress" not in pairs[0][0]:
+                continue
+            sides = [[e[i] for e in pairs] for i in (0, 1)]   # final, BC alone
+            wins = " / ".join(str(sum(bool(e["success"]) for e in s)) for s in sides)
+            past = " / ".join(str(sum(float(e["max_progress"]) > threshold for e in s))
+                              for s in sides)
+            med = " / ".join(f"{median(float(e['max_progress']) for e in s):.3f}"
+                             for s in sides)
+            rows.append(f"| {family} | {split} | {len(pairs)} | {wins} | {past} | {med} |")
+    return "\n".join(rows)

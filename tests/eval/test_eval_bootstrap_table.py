@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import failure_table, family_row, render_table
+from dart_drake.eval.bootstrap_table import failure_table, family_row, paired_table, render_table
 
 ROOT = Path(__file__).resolve().parents[2]
 ORACLE = {"faucet": {"seen": {"success_rate": 1.0}, "unseen": {"success_rate": 0.95}}}
@@ -98,3 +98,20 @@ def test_failure_table_counts_modes(tmp_path):
     (run / "eval.json").write_text(json.dumps(data))
     lines = failure_table(tmp_path).splitlines()
     assert lines[2:] == ["| faucet | final | seen | 5/6 | 1 | 1 | 1 | 2 |"]
+
+
+def test_paired_table_compares_only_the_shared_episodes(tmp_path):
+    run = _run(tmp_path)
+
+    def ep(seed, success, progress):
+        return {"instance": "faucet/seen/000", "seed": seed, "success": success,
+                "max_stage": 2, "max_progress": progress, "ltl_violated": False}
+
+    for name, eps in (("eval.json", [ep(0, True, 1.0), ep(1, False, 0.2), ep(2, True, 1.0)]),
+                      ("eval_bc.json", [ep(0, False, 0.99), ep(1, False, 0.1)])):
+        data = json.loads((run / name).read_text())
+        data["splits"]["seen"]["episodes"] = eps
+        (run / name).write_text(json.dumps(data))
+    # seed 2 is the final policy's alone; faucet's success threshold is 0.95 (base task)
+    lines = paired_table(tmp_path).splitlines()
+    assert lines[2:] == ["| faucet | seen | 2 | 1 / 0 | 1 / 1 | 0.600 / 0.545 |"]
