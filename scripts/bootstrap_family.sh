@@ -14,7 +14,7 @@
 #   DAGGER_SHARE    the oracle's share of the executed steps in a round (default 0.3)
 #   STEPS=N         online env steps (default: the config's env_steps)
 #   BC_EVAL_EPISODES episodes per instance of BC alone's evaluation (default 20; fewer
-#                   when the cores are short: a failing episode costs ~8 s of CPU)
+#                   when the cores are short: a failing episode runs the whole horizon)
 # Every step resumes: finished demo shards are skipped, an existing checkpoint is resumed.
 # Demo episodes and noise: the config's bootstrap section.
 set -euo pipefail
