@@ -60,16 +60,21 @@ def policy_factory(agent) -> Callable:
 
 
 def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray] | None,
-                instance_id: str, seed: int, record_actions: int = 0) -> dict:
+                instance_id: str, seed: int, record_actions: int = 0,
+                on_step: Callable[[int, dict], None] | None = None) -> dict:
     """One episode; ``act(obs, step)`` gives the action, or ``act=None``: the env's
     diagrams hold the policy (``DartEnv(policy_factory=...)``, its episode seed ``seed``)
     and ``step_policy`` advances. Returns the episode record (with ``actions``, the
     first ``record_actions`` actions applied, when > 0). ``max_stage`` (the reward's
     stage: 1 reach, 2 near, 3 firm contact), ``max_progress`` and ``ltl_violated`` say how
-    far a failed episode got."""
+    far a failed episode got. ``on_step(t, info)``, if given, is called after the reset
+    (t = 0, the reset's info) and after each control step t = 1, 2, … (that step's
+    info), with the env at that state (``dart_drake/eval/filmstrip.py`` reads it)."""
     options = {"instance_id": instance_id, **({} if act is not None
                                               else {"policy_seed": int(seed)})}
     obs, info = env.reset(seed=seed, options=options)
+    if on_step is not None:
+        on_step(0, info)
     total, step, success, failure, actions = 0.0, 0, False, None, []
     max_stage, max_progress = 0, 0.0
     while True:
@@ -83,6 +88,8 @@ def run_episode(env: DartEnv, act: Callable[[dict, int], np.ndarray] | None,
             actions.append([float(x) for x in applied])
         total += reward
         step += 1
+        if on_step is not None:
+            on_step(step, info)
         success = success or bool(info.get("is_success", False))
         max_stage = max(max_stage, int(info.get("stage", 0)))
         max_progress = max(max_progress, float(info.get("progress", 0.0)))
