@@ -9,9 +9,11 @@ Examples:
   python scripts/filmstrip.py --checkpoint C --instance laptop/seen/000 --seed 1000000000
   python scripts/filmstrip.py --test      # an untrained agent, one short episode
 
-With --eval the episodes are re-run with the evaluation's seeds and σ; each replay is
-checked against the JSON's record (success, steps, highest progress) and a mismatch is
-reported (printed and in filmstrip.json), never hidden.
+With --eval the episodes (each instance's first failure, then each one's second, …) are
+re-run with the evaluation's seeds and σ; each replay is checked against the JSON's
+record (success, steps, highest progress) and a mismatch is reported (printed and in
+filmstrip.json), never hidden. The last line counts what the failed replays did (got
+near the handle, touched the part, moved it, went away again).
 """
 
 from __future__ import annotations
@@ -27,9 +29,11 @@ from dart_drake.eval.filmstrip import (
     VIEWS,
     contact_sheet,
     frame_steps,
+    outline,
     render_frames,
     trace_episode,
 )
+from dart_drake.families import get_family
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
 from dart_drake.rl.evaluation import set_eval_sigma
 from dart_drake.rl.loop import load_agent, load_planner, save_untrained
@@ -37,15 +41,26 @@ from dart_drake.rl.loop import load_agent, load_planner, save_untrained
 CHECKED = ("success", "steps", "max_progress")
 
 
+def spread(episodes: list[dict], n: int) -> list[dict]:
+    """``n`` of ``episodes`` spread over their instances: each instance's first (in the
+    list's order), then each one's second, and so on."""
+    per: dict[str, list[dict]] = {}
+    for e in episodes:
+        per.setdefault(e["instance"], []).append(e)
+    rounds = max((len(v) for v in per.values()), default=0)
+    return [v[k] for k in range(rounds) for v in per.values() if k < len(v)][:n]
+
+
 def pick_episodes(report: dict, failed: int, succeeded: int, split: str) -> list[dict]:
-    """The first ``failed`` failed and ``succeeded`` successful episodes of an
-    evaluation JSON (scripts/evaluate.py), in its order, from ``split`` (or both)."""
+    """``failed`` failed and ``succeeded`` successful episodes of an evaluation JSON
+    (scripts/evaluate.py) from ``split`` (or both), spread over the instances
+    (:func:`spread`)."""
     episodes = [e for name, r in report.get("splits", {}).items()
                 if split in ("both", name) for e in r.get("episodes", [])]
     if not episodes:
         raise ValueError(f"the evaluation JSON lists no episodes of split {split!r}")
-    return ([e for e in episodes if not e["success"]][:failed]
-            + [e for e in episodes if e["success"]][:succeeded])
+    return (spread([e for e in episodes if not e["success"]], failed)
+            + spread([e for e in episodes if e["success"]], succeeded))
 
 
 def replay_mismatch(record: dict, replay: dict) -> dict:
@@ -61,6 +76,16 @@ def replay_mismatch(record: dict, replay: dict) -> dict:
     return out
 
 
+def tally(episodes: list[dict]) -> dict:
+    """Counts over the replayed failed episodes of :func:`outline`'s fields."""
+    failed = [e["outline"] for e in episodes if not e["success"]]
+    return {"failed": len(failed),
+            "got_near": sum(o["got_near"] for o in failed),
+            "touched_the_part": sum(o["first_contact_step"] is not None for o in failed),
+            "moved_the_part": sum(o["max_progress"] > 0.05 for o in failed),
+            "left_after_getting_near": sum(o["left"] for o in failed)}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--checkpoint", default=None,
@@ -72,9 +97,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--eval", default=None, metavar="EVAL.json",
                    help="take the episodes from this evaluation JSON (scripts/evaluate.py)")
     p.add_argument("--failed", type=int, default=3,
-                   help="with --eval: the first N failed episodes (default 3)")
+                   help="with --eval: N failed episodes, spread over the instances (default 3)")
     p.add_argument("--succeeded", type=int, default=0,
-                   help="with --eval: also the first N successful episodes (default 0)")
+                   help="with --eval: also N successful episodes, spread likewise (default 0)")
     p.add_argument("--split", choices=("seen", "unseen", "both"), default="both",
                    help="with --eval: which split's episodes (default both)")
     p.add_argument("--frames", type=int, default=8,
@@ -128,6 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         episodes = [{"instance": args.instance, "seed": args.seed}]
         sigma = args.sigma
     set_eval_sigma(agent, sigma)
+    near = get_family(config.env.family).reward.stage_distance
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = {"checkpoint": args.checkpoint, "eval": args.eval,
@@ -150,10 +176,13 @@ def main(argv: list[str] | None = None) -> int:
                             out / f"{r['instance'].replace('/', '_')}_{r['seed']}.png")
         mismatch = replay_mismatch(e, r)
         summary["episodes"].append({"png": png.name, "frame_steps": steps,
-                                    "replay_mismatch": mismatch, **trace.summary()})
+                                    "replay_mismatch": mismatch,
+                                    "outline": outline(trace, near), **trace.summary()})
         print(f"{title} -> {png}")
         if mismatch:
             print(f"  WARNING: the replay differs from the evaluation's record: {mismatch}")
+    summary["failed_episodes"] = tally(summary["episodes"])
+    print("failed episodes replayed:", json.dumps(summary["failed_episodes"]))
     (out / "filmstrip.json").write_text(json.dumps(summary, indent=1) + "\n")
     print(f"wrote {out / 'filmstrip.json'}")
     return 0

@@ -61,24 +61,28 @@ class EpisodeTrace:
     progress: list[float] = field(default_factory=list)
     stage: list[int] = field(default_factory=list)
     contacts: list[int] = field(default_factory=list)
+    palm_distance: list[float] = field(default_factory=list)
 
     def summary(self) -> dict:
         """The record and the per-step trace as JSON-ready lists (no positions)."""
         return {**self.record, "progress": [round(p, 4) for p in self.progress],
-                "stage": self.stage, "functional_contacts": self.contacts}
+                "stage": self.stage, "functional_contacts": self.contacts,
+                "palm_distance": [round(d, 4) for d in self.palm_distance]}
 
 
 def trace_episode(agent, env_config: EnvConfig, instance_id: str, seed: int,
                   mpo_provider=None, view: str = "object") -> EpisodeTrace:
     """Run one σ = deploy_sigma episode of ``agent`` (the evaluation's action seeds) and
-    keep the plant positions, progress, stage and functional-contact count per step;
+    keep the plant positions, progress, stage, functional-contact count and the palm's
+    distance to the task's handle point (the reward's stage distance) per step;
     ``view`` (:func:`view_of`) places the camera of :func:`render_frames`."""
     if view not in VIEWS:
         raise ValueError(f"view must be one of {VIEWS}, got {view!r}")
     split = instance_id.split("/")[1]
     env = DartEnv(config=replace(env_config, split=split, instances=[instance_id]),
                   mpo_provider=mpo_provider)
-    trace: dict = {"positions": [], "progress": [], "stage": [], "contacts": []}
+    trace: dict = {"positions": [], "progress": [], "stage": [], "contacts": [],
+                   "palm_distance": []}
 
     def on_step(t: int, info: dict) -> None:
         if t == 0:
@@ -89,6 +93,8 @@ def trace_episode(agent, env_config: EnvConfig, instance_id: str, seed: int,
         trace["progress"].append(float(info.get("progress", 0.0)))
         trace["stage"].append(int(info.get("stage", 0)))
         trace["contacts"].append(int(info.get("functional_contact_count", 0)))
+        trace["palm_distance"].append(float(env.privileged().task.palm_distance(
+            env.plant_context)))
 
     def act(obs, step):
         return agent.select_action(obs, deterministic=True, seed=action_seed(seed, step))
@@ -99,7 +105,23 @@ def trace_episode(agent, env_config: EnvConfig, instance_id: str, seed: int,
         env.close()
     return EpisodeTrace(record, trace["scenario"], trace["eye"], trace["target"],
                         trace["positions"], trace["progress"], trace["stage"],
-                        trace["contacts"])
+                        trace["contacts"], trace["palm_distance"])
+
+
+def outline(trace: EpisodeTrace, near: float) -> dict:
+    """What a replay shows, in numbers: the palm's closest approach to the handle point
+    (m) and its step, the first step with a functional contact (None: never), the
+    highest progress, and whether the palm came within ``near`` (the reward's stage
+    distance) and ended farther than that again (``left``: it got there and went away)."""
+    d = np.asarray(trace.palm_distance, float)
+    touched = [t for t, c in enumerate(trace.contacts) if c > 0]
+    closest = int(np.argmin(d))
+    return {"closest_palm_distance": round(float(d[closest]), 4), "closest_step": closest,
+            "first_contact_step": touched[0] if touched else None,
+            "contact_steps": len(touched), "final_palm_distance": round(float(d[-1]), 4),
+            "got_near": bool(d[closest] <= near),
+            "left": bool(d[closest] <= near and d[-1] > near),
+            "max_progress": round(max(trace.progress), 4)}
 
 
 def colour_camera(eye, target, width: int, height: int) -> CameraConfig:
@@ -169,6 +191,8 @@ def contact_sheet(trace: EpisodeTrace, steps: list[int], frames: list[np.ndarray
             label="reward stage / 3 (1 reach, 2 near, 3 firm contact)")
     ax.step(t, np.minimum(trace.contacts, 10) / 10.0, where="post", alpha=0.6,
             label="functional contacts / 10")
+    ax.plot(t, np.minimum(trace.palm_distance, 1.0), ls="--",
+            label="palm to the handle point (m, up to 1)")
     for s in steps:
         ax.axvline(s, color="0.8", lw=0.8, zorder=0)
     ax.set_xlim(0, max(1, len(t) - 1))
@@ -184,5 +208,5 @@ def contact_sheet(trace: EpisodeTrace, steps: list[int], frames: list[np.ndarray
     return out
 
 
-__all__ = ["VIEWS", "EpisodeTrace", "colour_camera", "contact_sheet", "frame_steps",
+__all__ = ["VIEWS", "EpisodeTrace", "colour_camera", "contact_sheet", "frame_steps", "outline",
            "render_frames", "trace_episode", "view_of"]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from dart_drake.eval.filmstrip import frame_steps, render_frames, view_of
+from dart_drake.eval.filmstrip import EpisodeTrace, frame_steps, outline, render_frames, view_of
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
 from dart_drake.rl.evaluation import evaluate_policy
 from dart_drake.rl.loop import load_agent, save_untrained
@@ -19,7 +19,7 @@ from dart_drake.systems.station import build_station
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
-from filmstrip import main, pick_episodes, replay_mismatch  # noqa: E402
+from filmstrip import main, pick_episodes, replay_mismatch, tally  # noqa: E402
 
 INSTANCE = "laptop/seen/001"
 
@@ -57,8 +57,9 @@ def test_pick_episodes_and_the_replay_check():
         {"instance": f"x/{s}/000", "seed": k, "success": k % 2 == 0, "steps": 9,
          "max_progress": 0.5} for k in range(4)]} for s in ("seen", "unseen")}}
     picked = pick_episodes(report, failed=3, succeeded=1, split="both")
+    # spread over the instances: each one's first failure before anyone's second
     assert [(e["instance"], e["seed"]) for e in picked] == [
-        ("x/seen/000", 1), ("x/seen/000", 3), ("x/unseen/000", 1), ("x/seen/000", 0)]
+        ("x/seen/000", 1), ("x/unseen/000", 1), ("x/seen/000", 3), ("x/seen/000", 0)]
     assert [e["seed"] for e in pick_episodes(report, 5, 0, "unseen")] == [1, 3]
     with pytest.raises(ValueError, match="no episodes of split 'seen'"):
         pick_episodes({"splits": {}}, 1, 0, "seen")
@@ -66,6 +67,27 @@ def test_pick_episodes_and_the_replay_check():
     assert replay_mismatch(record, dict(record)) == {}
     assert replay_mismatch(record, {**record, "steps": 8, "success": True}) == {
         "success": [False, True], "steps": [9, 8]}
+
+
+def test_outline_and_tally_read_the_trace():
+    def trace(distance, contacts, progress):
+        return EpisodeTrace({}, Scenario(), np.zeros(3), np.zeros(3),
+                            progress=progress, stage=[0] * len(distance),
+                            contacts=contacts, palm_distance=distance)
+
+    came_and_went = outline(trace([0.5, 0.15, 0.1, 0.3], [0, 0, 2, 0], [0.0] * 4), 0.2)
+    assert came_and_went == {"closest_palm_distance": 0.1, "closest_step": 2,
+                             "first_contact_step": 2, "contact_steps": 1,
+                             "final_palm_distance": 0.3, "got_near": True, "left": True,
+                             "max_progress": 0.0}
+    stayed = outline(trace([0.5, 0.1, 0.1], [0, 1, 1], [0.0, 0.2, 0.3]), 0.2)
+    assert stayed["got_near"] and not stayed["left"] and stayed["contact_steps"] == 2
+    never = outline(trace([0.5, 0.4], [0, 0], [0.0, 0.0]), 0.2)
+    assert not never["got_near"] and never["first_contact_step"] is None
+    episodes = [{"success": False, "outline": o} for o in (came_and_went, stayed, never)]
+    assert tally(episodes + [{"success": True, "outline": stayed}]) == {
+        "failed": 3, "got_near": 2, "touched_the_part": 2, "moved_the_part": 1,
+        "left_after_getting_near": 1}
 
 
 def test_cli_replays_an_evaluated_episode_exactly(tmp_path):
@@ -87,7 +109,9 @@ def test_cli_replays_an_evaluated_episode_exactly(tmp_path):
     assert ep["replay_mismatch"] == {}
     for k in ("instance", "seed", "success", "steps", "max_progress", "max_stage"):
         assert ep[k] == evaluated[k]
-    assert len(ep["progress"]) == len(ep["stage"]) == evaluated["steps"] + 1
+    assert len(ep["progress"]) == len(ep["palm_distance"]) == evaluated["steps"] + 1
+    assert ep["outline"]["closest_palm_distance"] == min(ep["palm_distance"])
+    assert summary["failed_episodes"]["failed"] == int(not evaluated["success"])
     assert ep["frame_steps"] == [0, 3, 6]
     png = Image.open(out / ep["png"])
     assert png.size[0] >= 3 * 96
