@@ -24,6 +24,7 @@ from pydrake.systems.sensors import CameraConfig
 from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.dart_env import DartEnv
 from dart_drake.envs.meshcat_view import VIEW_DIRECTION, framing
+from dart_drake.models.objects.registry import instance_model, joint_targets
 from dart_drake.rl.evaluation import action_seed, run_episode
 from dart_drake.systems.scenario import Scenario, look_at
 from dart_drake.systems.station import build_station
@@ -32,21 +33,28 @@ from dart_drake.systems.station import build_station
 FOV_Y_DEG = 75.0
 RENDERER = "filmstrip_vtk"
 VIEWS = ("object", "scene")
-#: the "object" view sees a sphere of this radius (m) around the object's base
-OBJECT_VIEW_RADIUS = 0.45
+#: the "object" view sees VIEW_SCALE × the object's bounding-sphere radius + HAND_MARGIN
+#: (m): a bounding sphere overstates a box's extent, and the hand needs room above it
+#: (by eye on the replays of Laptop, Box, Toilet and Bucket)
+VIEW_SCALE, HAND_MARGIN = 0.75, 0.2
 
 
 def view_of(privileged, view: str) -> tuple[np.ndarray, np.ndarray]:
     """(eye, target): ``"scene"`` frames the robot's base, its palm and the object (the
-    Meshcat replay's framing); ``"object"`` looks closer, at the object, from the same
-    direction."""
+    Meshcat replay's framing); ``"object"`` looks closer, from the same direction, at the
+    centre of the object's bounding box over its joint's range (closed, half-way, open;
+    as the gallery's preview frames it), backed off to see about that box and the hand."""
     if view == "scene":
         return framing(privileged)
     if view != "object":
         raise ValueError(f"view must be one of {VIEWS}, got {view!r}")
-    target = privileged.object_pose().translation() + np.array([0.0, 0.0, 0.1])
+    iid = privileged.instance_id
+    q_start, q_goal = joint_targets(iid)
+    lo, hi = instance_model(iid).bounding_box((q_start, 0.5 * (q_start + q_goal), q_goal))
+    target = privileged.object_pose().multiply(0.5 * (lo + hi))
+    radius = VIEW_SCALE * 0.5 * float(np.linalg.norm(hi - lo)) + HAND_MARGIN
     direction = VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
-    return target + 1.6 * OBJECT_VIEW_RADIUS * direction, target
+    return target + radius / np.sin(np.deg2rad(FOV_Y_DEG) / 2) * direction, target
 
 
 @dataclass
