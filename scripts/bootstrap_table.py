@@ -1,8 +1,9 @@
 #!/usr/bin/env python
 """Print the per-family Markdown table of results/bootstrap.md from the committed
 dart_bootstrap runs (results/train/dart_bootstrap_<family>/: eval.json, eval_bc.json,
-bootstrap.json, metrics.csv, the demo and DAgger manifests) beside the paper's DART row
-and the oracle's rates (results/oracle.json); dart_drake/eval/bootstrap_table.py.
+bootstrap.json, metrics.csv, the demo and DAgger manifests, replays/filmstrip.json)
+beside the paper's DART row and the oracle's rates (results/oracle.json);
+dart_drake/eval/bootstrap_table.py.
 
     python scripts/bootstrap_table.py [--train results/train] [--oracle results/oracle.json]
     python scripts/bootstrap_table.py --test     # smoke: the committed files, checked
@@ -14,7 +15,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import PAPER_DART, failure_table, paired_table, render_table
+from dart_drake.eval.bootstrap_table import (
+    PAPER_DART,
+    failure_table,
+    paired_table,
+    render_table,
+    replay_table,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -42,6 +49,8 @@ def main(argv: list[str] | None = None) -> int:
     print(failure_table(args.train))
     print("\nBC alone against the final policy on the same instances and seeds:\n")
     print(paired_table(args.train))
+    print("\nFailure replays (scripts/filmstrip.py; each folder's replays/):\n")
+    print(replay_table(args.train))
     if args.test:
         missing = [f for f in PAPER_DART if f"| {f} |" not in text]
         if missing:

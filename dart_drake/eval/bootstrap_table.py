@@ -218,3 +218,31 @@ def paired_table(train: Path) -> str:
                              for s in sides)
             rows.append(f"| {family} | {split} | {len(pairs)} | {wins} | {past} | {med} |")
     return "\n".join(rows)
+
+
+REPLAY_COLUMNS = ("got_near", "touched_the_part", "moved_the_part", "left_after_getting_near")
+
+
+def replay_table(train: Path) -> str:
+    """The failure replays of each run folder (``replays/filmstrip.json``, written by
+    ``scripts/filmstrip.py``): per family, the policy replayed, how many failed episodes
+    were replayed and the counts of scripts/filmstrip.py's ``tally`` — the palm came
+    within the reward's stage distance of the handle point, a functional contact,
+    progress past 0.05, and the palm ended farther than that distance again after
+    getting within it — and how many replays differed from the evaluation's record."""
+    rows = ["| family | policy replayed | failed episodes replayed | got near the handle | "
+            "touched the part | moved it (progress > 0.05) | went away again | replays "
+            "that differ from the evaluation |", "|---|---|---|---|---|---|---|---|"]
+    for run in sorted(train.glob("dart_bootstrap_*")):
+        path = run / "replays" / "filmstrip.json"
+        if not path.exists():
+            continue
+        summary = json.loads(path.read_text())
+        counts = summary["failed_episodes"]
+        mismatched = sum(bool(e["replay_mismatch"]) for e in summary["episodes"])
+        policy = Path(summary["checkpoint"]).name
+        rows.append(f"| {run.name.removeprefix('dart_bootstrap_')} | `{policy}` | "
+                    f"{counts['failed']} | "
+                    + " | ".join(str(counts[c]) for c in REPLAY_COLUMNS)
+                    + f" | {mismatched} of {len(summary['episodes'])} |")
+    return "\n".join(rows)

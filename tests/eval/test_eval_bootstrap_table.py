@@ -7,7 +7,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import failure_table, family_row, paired_table, render_table
+from dart_drake.eval.bootstrap_table import (
+    failure_table,
+    family_row,
+    paired_table,
+    render_table,
+    replay_table,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 ORACLE = {"faucet": {"seen": {"success_rate": 1.0}, "unseen": {"success_rate": 0.95}}}
@@ -115,3 +121,17 @@ def test_paired_table_compares_only_the_shared_episodes(tmp_path):
     # seed 2 is the final policy's alone; faucet's success threshold is 0.95 (base task)
     lines = paired_table(tmp_path).splitlines()
     assert lines[2:] == ["| faucet | seen | 2 | 1 / 0 | 1 / 1 | 0.600 / 0.545 |"]
+
+
+def test_replay_table_reads_the_filmstrip_summaries(tmp_path):
+    run = tmp_path / "dart_bootstrap_faucet"
+    (run / "replays").mkdir(parents=True)
+    (run / "replays" / "filmstrip.json").write_text(json.dumps({
+        "checkpoint": "results/train/dart_bootstrap_faucet/policy.pt",
+        "failed_episodes": {"failed": 4, "got_near": 3, "touched_the_part": 2,
+                            "moved_the_part": 1, "left_after_getting_near": 2},
+        "episodes": [{"replay_mismatch": {}}] * 4 + [{"replay_mismatch": {"steps": [9, 8]}}]}))
+    (tmp_path / "dart_bootstrap_box").mkdir()  # no replays: no row
+    lines = replay_table(tmp_path).splitlines()
+    assert len(lines) == 3
+    assert lines[2] == "| faucet | `policy.pt` | 4 | 3 | 2 | 1 | 2 | 1 of 5 |"
