@@ -11,7 +11,7 @@ dart:
   action_lr: 0.0003
   action_steps: 10
 planner: affordance
-env_steps: 0
+env_steps: 20000
 warmup_steps: 2000
 utd: 0.0625
 buffer_capacity: 200000
@@ -29,6 +29,7 @@ bootstrap:
   bc_updates: 20000
   critic_updates: 2000
   planner_rounds: 10
+  critic_only_updates: 500
 reason: 'Budget for ~1 h of wall time on this 2-core machine, from a short nice''d
   measurement on Laptop (2026-12-16, load average 3.1-3.6 from other jobs): oracle
   demo collection 68.8 env steps/s with 2 workers (4291 steps of 33 episodes, 124.7
@@ -53,8 +54,12 @@ reason: 'Budget for ~1 h of wall time on this 2-core machine, from a short nice'
   from 0.019 to 0.052 at 0.003 (0.047 with the critic''s gradient kept out of the
   encoder, 0.047 with the encoder frozen), to 0.022 at 0.0003 (0.020 after 100), to
   0.021 with no improvement (results/train/dart_bootstrap_faucet/online_drift.jsonl).
-  The 20-episode evaluation (scripts/evaluate.py) is extra. prediction sample: on
-  the Laptop demos, held out by episode, after 10000 BC updates the paper''s epsilon
+  critic_only_updates 500 (of the 1125 updates of a 20000-step online phase; 2026-12-19):
+  on Faucet and Dispenser, improving actions from the first online update on a critic
+  warm-started from the demos'' Monte-Carlo returns took BC''s 0.727 / 0.691 seen
+  success to 0.255 / 0.223 (results/bootstrap.md); the critics first learn TD on online
+  data. The 20-episode evaluation (scripts/evaluate.py) is extra. prediction sample:
+  on the Laptop demos, held out by episode, after 10000 BC updates the paper''s epsilon
   target missed the oracle''s arm commands by 0.058 (0.276 on first frames, where
   they saturate at +-1 and flip with the object''s pose), the clean-action target
   by 0.025 (0.027), as plain regression does; BC alone then solved 1/66 seen validation
