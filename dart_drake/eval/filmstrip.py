@@ -25,7 +25,7 @@ from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.dart_env import DartEnv
 from dart_drake.envs.meshcat_view import VIEW_DIRECTION, framing
 from dart_drake.models.objects.registry import instance_model, joint_targets
-from dart_drake.rl.evaluation import action_seed, run_episode
+from dart_drake.rl.evaluation import run_episode, seeded_actor
 from dart_drake.systems.scenario import Scenario, look_at
 from dart_drake.systems.station import build_station
 
@@ -104,11 +104,9 @@ def trace_episode(agent, env_config: EnvConfig, instance_id: str, seed: int,
         trace["palm_distance"].append(float(env.privileged().task.palm_distance(
             env.plant_context)))
 
-    def act(obs, step):
-        return agent.select_action(obs, deterministic=True, seed=action_seed(seed, step))
-
     try:
-        record = run_episode(env, act, instance_id, int(seed), on_step=on_step)
+        record = run_episode(env, seeded_actor(agent, int(seed)), instance_id, int(seed),
+                             on_step=on_step)
     finally:
         env.close()
     return EpisodeTrace(record, trace["scenario"], trace["eye"], trace["target"],

@@ -40,6 +40,15 @@ def seed_index(env_config: EnvConfig, split: str, instance_id: str) -> int:
     return len(ids) + zlib.crc32(instance_id.encode()) % 100_000
 
 
+def seeded_actor(agent, episode_seed: int) -> Callable[[dict, int], np.ndarray]:
+    """``act(obs, step)`` for :func:`run_episode`: ``agent``'s action (σ = its
+    ``deploy_sigma``) with the evaluation's noise seed :func:`action_seed` (episode, step)."""
+    def act(obs: dict, step: int) -> np.ndarray:
+        return agent.select_action(obs, deterministic=True,
+                                   seed=action_seed(episode_seed, step))
+    return act
+
+
 def set_eval_sigma(agent, sigma: float | None) -> None:
     """Evaluate ``agent`` with σ = ``sigma`` in its reverse chain (None: keep its
     config's ``deploy_sigma``, the paper's 0). The seeded per-step noise of
@@ -131,13 +140,9 @@ def evaluate_policy(agent, env_config: EnvConfig, split: str, episodes_per_insta
             i = seed_index(env_config, split, iid)
             for k in range(episodes_per_instance):
                 s = episode_seed(seed, i, k)
-
-                def act(obs, step, s=s):
-                    return agent.select_action(obs, deterministic=True,
-                                               seed=action_seed(s, step))
-
+                act = None if in_diagram else seeded_actor(agent, s)
                 episodes.append({"split": split, **run_episode(
-                    env, None if in_diagram else act, iid, s, record_actions)})
+                    env, act, iid, s, record_actions)})
                 if progress is not None:
                     progress(episodes[-1])
     finally:

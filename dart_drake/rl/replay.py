@@ -9,7 +9,7 @@ from pathlib import Path
 from dart_drake.envs.config import EnvConfig
 from dart_drake.envs.dart_env import DartEnv
 from dart_drake.envs.meshcat_view import frame_robot_and_object
-from dart_drake.rl.evaluation import action_seed, policy_factory, run_episode
+from dart_drake.rl.evaluation import policy_factory, run_episode, seeded_actor
 
 
 def record_replay(agent, env_config: EnvConfig, episode: dict, out: str | Path,
@@ -26,16 +26,13 @@ def record_replay(agent, env_config: EnvConfig, episode: dict, out: str | Path,
     env = DartEnv(config=cfg, meshcat=meshcat, mpo_provider=mpo_provider,
                   policy_factory=policy_factory(agent) if in_diagram else None)
     seed = int(episode["seed"])
-
-    def act(obs, step):
-        return agent.select_action(obs, deterministic=True, seed=action_seed(seed, step))
-
     try:
         env.reset(seed=seed, options={"instance_id": episode["instance"]})  # builds it
         position, target = frame_robot_and_object(meshcat, env.privileged())
         visualizer = env.current.station.visualizer
         visualizer.StartRecording()
-        record = run_episode(env, None if in_diagram else act, episode["instance"], seed)
+        record = run_episode(env, None if in_diagram else seeded_actor(agent, seed),
+                             episode["instance"], seed)
         visualizer.StopRecording()
         visualizer.PublishRecording()
         out = Path(out)
