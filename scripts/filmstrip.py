@@ -77,13 +77,14 @@ def replay_mismatch(record: dict, replay: dict) -> dict:
 
 
 def tally(episodes: list[dict]) -> dict:
-    """Counts over the replayed failed episodes of :func:`outline`'s fields."""
-    failed = [e["outline"] for e in episodes if not e["success"]]
+    """Counts over the replayed failed episodes (their records and :func:`outline`s)."""
+    failed = [e for e in episodes if not e["success"]]
     return {"failed": len(failed),
-            "got_near": sum(o["got_near"] for o in failed),
-            "touched_the_part": sum(o["first_contact_step"] is not None for o in failed),
-            "moved_the_part": sum(o["max_progress"] > 0.05 for o in failed),
-            "left_after_getting_near": sum(o["left"] for o in failed)}
+            "got_near": sum(e["outline"]["got_near"] for e in failed),
+            "touched_the_part": sum(e["outline"]["first_contact_step"] is not None
+                                    for e in failed),
+            "moved_the_part": sum(e["max_progress"] > 0.05 for e in failed),
+            "left_after_getting_near": sum(e["outline"]["left"] for e in failed)}
 
 
 def main(argv: list[str] | None = None) -> int:

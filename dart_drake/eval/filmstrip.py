@@ -116,9 +116,10 @@ def trace_episode(agent, env_config: EnvConfig, instance_id: str, seed: int,
 
 def outline(trace: EpisodeTrace, near: float) -> dict:
     """What a replay shows, in numbers: the palm's closest approach to the handle point
-    (m) and its step, the first step with a functional contact (None: never), the
-    highest progress, and whether the palm came within ``near`` (the reward's stage
-    distance) and ended farther than that again (``left``: it got there and went away)."""
+    (m) and its step, the first step with a functional contact (None: never), and
+    whether the palm came within ``near`` (the reward's stage distance) and ended farther
+    than that again (``left``: it got there and went away). The highest progress is the
+    episode record's ``max_progress``."""
     d = np.asarray(trace.palm_distance, float)
     touched = [t for t, c in enumerate(trace.contacts) if c > 0]
     closest = int(np.argmin(d))
@@ -126,8 +127,7 @@ def outline(trace: EpisodeTrace, near: float) -> dict:
             "first_contact_step": touched[0] if touched else None,
             "contact_steps": len(touched), "final_palm_distance": round(float(d[-1]), 4),
             "got_near": bool(d[closest] <= near),
-            "left": bool(d[closest] <= near and d[-1] > near),
-            "max_progress": round(max(trace.progress), 4)}
+            "left": bool(d[closest] <= near and d[-1] > near)}
 
 
 def colour_camera(eye, target, width: int, height: int) -> CameraConfig:

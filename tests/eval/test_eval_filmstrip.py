@@ -78,14 +78,14 @@ def test_outline_and_tally_read_the_trace():
     came_and_went = outline(trace([0.5, 0.15, 0.1, 0.3], [0, 0, 2, 0], [0.0] * 4), 0.2)
     assert came_and_went == {"closest_palm_distance": 0.1, "closest_step": 2,
                              "first_contact_step": 2, "contact_steps": 1,
-                             "final_palm_distance": 0.3, "got_near": True, "left": True,
-                             "max_progress": 0.0}
+                             "final_palm_distance": 0.3, "got_near": True, "left": True}
     stayed = outline(trace([0.5, 0.1, 0.1], [0, 1, 1], [0.0, 0.2, 0.3]), 0.2)
     assert stayed["got_near"] and not stayed["left"] and stayed["contact_steps"] == 2
     never = outline(trace([0.5, 0.4], [0, 0], [0.0, 0.0]), 0.2)
     assert not never["got_near"] and never["first_contact_step"] is None
-    episodes = [{"success": False, "outline": o} for o in (came_and_went, stayed, never)]
-    assert tally(episodes + [{"success": True, "outline": stayed}]) == {
+    episodes = [{"success": False, "max_progress": m, "outline": o}
+                for m, o in ((0.0, came_and_went), (0.3, stayed), (0.0, never))]
+    assert tally(episodes + [{"success": True, "max_progress": 0.3, "outline": stayed}]) == {
         "failed": 3, "got_near": 2, "touched_the_part": 2, "moved_the_part": 1,
         "left_after_getting_near": 1}
 
