@@ -186,16 +186,20 @@ def failure_table(train: Path) -> str:
 def paired_table(train: Path) -> str:
     """BC alone against the final policy on the episodes both evaluations ran (the same
     instance and seed; BC alone may have run fewer per instance), per family and split:
-    successes, episodes whose highest progress passed the task's success threshold
+    successes (with the two-sided Fisher exact p of the 2×2 table of successes and
+    failures), episodes whose highest progress passed the task's success threshold
     (``task_cls.success_progress``: e.g. the bail raised on Bucket, whose success also
     needs a lift) and the median highest progress."""
     from statistics import median
 
+    from scipy.stats import fisher_exact
+
     from dart_drake.families import get_family
 
-    rows = ["| family | split | shared episodes | successes final / BC alone | progress past "
-            "the success threshold final / BC alone | median highest progress final / "
-            "BC alone |", "|---|---|---|---|---|---|"]
+    rows = ["| family | split | shared episodes | successes final / BC alone | two-sided "
+            "Fisher p of the successes | progress past the success threshold final / BC "
+            "alone | median highest progress final / BC alone |",
+            "|---|---|---|---|---|---|---|"]
     for run in sorted(train.glob("dart_bootstrap_*")):
         if not ((run / "eval.json").exists() and (run / "eval_bc.json").exists()):
             continue
@@ -211,12 +215,15 @@ def paired_table(train: Path) -> str:
             if not pairs or "max_progress" not in pairs[0][0]:
                 continue
             sides = [[e[i] for e in pairs] for i in (0, 1)]   # final, BC alone
-            wins = " / ".join(str(sum(bool(e["success"]) for e in s)) for s in sides)
+            won = [sum(bool(e["success"]) for e in s) for s in sides]
+            wins = " / ".join(map(str, won))
+            p_value = fisher_exact([[w, len(pairs) - w] for w in won]).pvalue
             past = " / ".join(str(sum(float(e["max_progress"]) > threshold for e in s))
                               for s in sides)
             med = " / ".join(f"{median(float(e['max_progress']) for e in s):.3f}"
                              for s in sides)
-            rows.append(f"| {family} | {split} | {len(pairs)} | {wins} | {past} | {med} |")
+            rows.append(f"| {family} | {split} | {len(pairs)} | {wins} | {p_value:.2f} | "
+                        f"{past} | {med} |")
     return "\n".join(rows)
 
 
@@ -229,20 +236,30 @@ def replay_table(train: Path) -> str:
     were replayed and the counts of scripts/filmstrip.py's ``tally`` — the palm came
     within the reward's stage distance of the handle point, a functional contact,
     progress past 0.05, and the palm ended farther than that distance again after
-    getting within it — and how many replays differed from the evaluation's record."""
+    getting within it — and how many replays differed from the evaluation's record;
+    with two or more families, a row of their sums."""
     rows = ["| family | policy replayed | failed episodes replayed | got near the handle | "
             "touched the part | moved it (progress > 0.05) | went away again | replays "
             "that differ from the evaluation |", "|---|---|---|---|---|---|---|---|"]
+    total = dict.fromkeys(("failed", *REPLAY_COLUMNS, "mismatched", "episodes"), 0)
     for run in sorted(train.glob("dart_bootstrap_*")):
         path = run / "replays" / "filmstrip.json"
         if not path.exists():
             continue
         summary = json.loads(path.read_text())
-        counts = summary["failed_episodes"]
-        mismatched = sum(bool(e["replay_mismatch"]) for e in summary["episodes"])
+        counts = {**summary["failed_episodes"], "episodes": len(summary["episodes"]),
+                  "mismatched": sum(bool(e["replay_mismatch"]) for e in summary["episodes"])}
+        for k in total:
+            total[k] += counts[k]
         policy = Path(summary["checkpoint"]).name
-        rows.append(f"| {run.name.removeprefix('dart_bootstrap_')} | `{policy}` | "
-                    f"{counts['failed']} | "
-                    + " | ".join(str(counts[c]) for c in REPLAY_COLUMNS)
-                    + f" | {mismatched} of {len(summary['episodes'])} |")
+        rows.append(_replay_row(run.name.removeprefix("dart_bootstrap_"), f"`{policy}`",
+                                counts))
+    if len(rows) > 3:
+        rows.append(_replay_row("**all**", "", total))
     return "\n".join(rows)
+
+
+def _replay_row(family: str, policy: str, counts: dict) -> str:
+    return (f"| {family} | {policy} | {counts['failed']} | "
+            + " | ".join(str(counts[c]) for c in REPLAY_COLUMNS)
+            + f" | {counts['mismatched']} of {counts['episodes']} |")

@@ -120,7 +120,7 @@ def test_paired_table_compares_only_the_shared_episodes(tmp_path):
         (run / name).write_text(json.dumps(data))
     # seed 2 is the final policy's alone; faucet's success threshold is 0.95 (base task)
     lines = paired_table(tmp_path).splitlines()
-    assert lines[2:] == ["| faucet | seen | 2 | 1 / 0 | 1 / 1 | 0.600 / 0.545 |"]
+    assert lines[2:] == ["| faucet | seen | 2 | 1 / 0 | 1.00 | 1 / 1 | 0.600 / 0.545 |"]
 
 
 def test_replay_table_reads_the_filmstrip_summaries(tmp_path):
@@ -135,3 +135,13 @@ def test_replay_table_reads_the_filmstrip_summaries(tmp_path):
     lines = replay_table(tmp_path).splitlines()
     assert len(lines) == 3
     assert lines[2] == "| faucet | `policy.pt` | 4 | 3 | 2 | 1 | 2 | 1 of 5 |"
+    (tmp_path / "dart_bootstrap_box" / "replays").mkdir()
+    (tmp_path / "dart_bootstrap_box" / "replays" / "filmstrip.json").write_text(json.dumps({
+        "checkpoint": "bc_policy.pt", "episodes": [{"replay_mismatch": {}}] * 2,
+        "failed_episodes": {"failed": 2, "got_near": 1, "touched_the_part": 0,
+                            "moved_the_part": 0, "left_after_getting_near": 1}}))
+    lines = replay_table(tmp_path).splitlines()  # two families: a row of their sums
+    assert lines[2:] == ["| box | `bc_policy.pt` | 2 | 1 | 0 | 0 | 1 | 0 of 2 |",
+                         "| faucet | `policy.pt` | 4 | 3 | 2 | 1 | 2 | 1 of 5 |",
+                         "| **all** |  | 6 | 4 | 2 | 1 | 3 | 1 of 7 |"]
+
