@@ -47,7 +47,7 @@ if [ -z "$driver" ]; then
     bc_alone "$out/bc0"
     driver=$out/bc0/checkpoints/bc_policy.pt
 fi
-[ -f "$driver" ] || { echo "START: no policy at $driver" >&2; exit 2; }
+[ -f "$driver" ] || { echo "no policy at $driver (START=${START:-})" >&2; exit 2; }
 for r in $(seq "$first" $((first + rounds - 1))); do
     dir=$out/dagger$r
     stamp "DAgger round $r: $driver drives (oracle share ${SHARE:-0}), the oracle labels -> $dir"
@@ -58,6 +58,7 @@ for r in $(seq "$first" $((first + rounds - 1))); do
     stamp "BC alone on the demos + ${#dagger[@]} DAgger rounds -> $out/bc$r"
     bc_alone "$out/bc$r"
     driver=$out/bc$r/checkpoints/bc_policy.pt
+    [ -f "$driver" ] || { echo "round $r: no policy at $driver" >&2; exit 1; }
 done
 echo "$driver" > "$out/final_bc.txt"
 echo "demos + DAgger rounds + BC: $(( $(date +%s) - start )) s wall" | tee "$out/wall_time.txt"
