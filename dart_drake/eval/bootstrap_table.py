@@ -183,6 +183,23 @@ def failure_table(train: Path) -> str:
     return "\n".join(rows)
 
 
+def _pairs(a: dict, b: dict, split: str) -> list[tuple[dict, dict]]:
+    """The episodes of evaluation splits ``a`` and ``b`` (``evaluate.py``'s ``splits``)
+    with the same instance and seed, as (a's, b's) pairs in a's order."""
+    key = {(e["instance"], e["seed"]): e for e in b.get(split, {}).get("episodes", [])}
+    return [(e, key[(e["instance"], e["seed"])]) for e in a.get(split, {}).get("episodes", [])
+            if (e["instance"], e["seed"]) in key]
+
+
+def _wins(pairs: list[tuple[dict, dict]]) -> tuple[list[int], float]:
+    """Successes of each side of ``pairs`` and the two-sided Fisher exact p of the 2×2
+    table of successes and failures."""
+    from scipy.stats import fisher_exact
+
+    won = [sum(bool(p[i]["success"]) for p in pairs) for i in (0, 1)]
+    return won, float(fisher_exact([[w, len(pairs) - w] for w in won]).pvalue)
+
+
 def paired_table(train: Path) -> str:
     """BC alone against the final policy on the episodes both evaluations ran (the same
     instance and seed; BC alone may have run fewer per instance), per family and split:
@@ -191,8 +208,6 @@ def paired_table(train: Path) -> str:
     (``task_cls.success_progress``: e.g. the bail raised on Bucket, whose success also
     needs a lift) and the median highest progress."""
     from statistics import median
-
-    from scipy.stats import fisher_exact
 
     from dart_drake.families import get_family
 
@@ -208,22 +223,58 @@ def paired_table(train: Path) -> str:
         final, bc = (json.loads((run / n).read_text())["splits"]
                      for n in ("eval.json", "eval_bc.json"))
         for split in SPLITS:
-            key = {(e["instance"], e["seed"]): e for e in bc.get(split, {}).get("episodes", [])}
-            pairs = [(e, key[(e["instance"], e["seed"])])
-                     for e in final.get(split, {}).get("episodes", [])
-                     if (e["instance"], e["seed"]) in key]
+            pairs = _pairs(final, bc, split)
             if not pairs or "max_progress" not in pairs[0][0]:
                 continue
             sides = [[e[i] for e in pairs] for i in (0, 1)]   # final, BC alone
-            won = [sum(bool(e["success"]) for e in s) for s in sides]
-            wins = " / ".join(map(str, won))
-            p_value = fisher_exact([[w, len(pairs) - w] for w in won]).pvalue
+            won, p_value = _wins(pairs)
             past = " / ".join(str(sum(float(e["max_progress"]) > threshold for e in s))
                               for s in sides)
             med = " / ".join(f"{median(float(e['max_progress']) for e in s):.3f}"
                              for s in sides)
-            rows.append(f"| {family} | {split} | {len(pairs)} | {wins} | {p_value:.2f} | "
-                        f"{past} | {med} |")
+            rows.append(f"| {family} | {split} | {len(pairs)} | {won[0]} / {won[1]} | "
+                        f"{p_value:.2f} | {past} | {med} |")
+    return "\n".join(rows)
+
+
+DAGGER_CHAIN = "dagger_chain"
+
+
+def dagger_table(train: Path) -> str:
+    """BC alone after further DAgger rounds (``scripts/dagger_chain.sh``; each run
+    folder's ``dagger_chain/``: ``eval_bc.json`` of the chain's last BC and each round's
+    ``dagger<r>_manifest.json``) against the run's own BC alone (``eval_bc.json``) and the
+    paper's DART: the rounds (episodes, how many the policy solved, the oracle's share of
+    the executed steps), both evaluations, the same-seed successes with their Fisher p,
+    and whether the chain's BC reaches the paper."""
+    rows = ["| family | further DAgger rounds: episodes (solved while collecting; oracle "
+            "share) | BC alone before seen / unseen | BC alone after the rounds seen / "
+            "unseen | same seeds, after / before (two-sided Fisher p) seen; unseen | "
+            "after ≥ paper | paper DART seen / unseen |", "|---|---|---|---|---|---|---|"]
+    for run in sorted(train.glob("dart_bootstrap_*")):
+        chain = run / DAGGER_CHAIN
+        if not (chain / "eval_bc.json").exists():
+            continue
+        family = run.name.removeprefix("dart_bootstrap_")
+        rounds = [json.loads(m.read_text()) for m in sorted(chain.glob("dagger*_manifest.json"))]
+        rounds_cell = ", ".join(f"{m['episodes']} ({m['successful_episodes']}; "
+                                f"{m['oracle_share']:g})" for m in rounds) or "—"
+        after = _rates(chain / "eval_bc.json")
+        same = "—"
+        if (run / "eval_bc.json").exists():
+            a, b = (json.loads(p.read_text())["splits"]
+                    for p in (chain / "eval_bc.json", run / "eval_bc.json"))
+            cells = []
+            for split in SPLITS:
+                pairs = _pairs(a, b, split)
+                won, p_value = _wins(pairs) if pairs else ([0, 0], 1.0)
+                cells.append(f"{won[0]}/{len(pairs)} vs {won[1]}/{len(pairs)} ({p_value:.2f})"
+                             if pairs else "—")
+            same = "; ".join(cells)
+        paper = PAPER_DART.get(family)
+        paper_cell = f"{paper[0]:.3f} / {paper[1]:.3f}" if paper else "—"
+        rows.append(f"| {family} | {rounds_cell} | {_cell(_rates(run / 'eval_bc.json'))} | "
+                    f"{_cell(after)} | {same} | {_beats(after, paper)} | {paper_cell} |")
     return "\n".join(rows)
 
 

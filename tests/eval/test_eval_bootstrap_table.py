@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from dart_drake.eval.bootstrap_table import (
+    dagger_table,
     failure_table,
     family_row,
     paired_table,
@@ -145,3 +146,30 @@ def test_replay_table_reads_the_filmstrip_summaries(tmp_path):
                          "| faucet | `policy.pt` | 4 | 3 | 2 | 1 | 2 | 1 of 5 |",
                          "| **all** |  | 6 | 4 | 2 | 1 | 3 | 1 of 7 |"]
 
+
+
+def test_dagger_table_compares_the_chain_with_the_runs_bc(tmp_path):
+    run = _run(tmp_path)
+    (tmp_path / "dart_bootstrap_box").mkdir()  # no dagger_chain/: no row
+    chain = run / "dagger_chain"
+    chain.mkdir()
+    _eval(chain / "eval.json", [1.0, 1.0], [1.0, 1.0])            # not the chain's record
+    _eval(chain / "eval_bc.json", [0.9, 0.8], [0.75, 0.5])         # 34/40, 25/40
+
+    def ep(split, seed, success):
+        return {"instance": f"faucet/{split}/000", "seed": seed, "success": success}
+
+    for path, seen in ((chain / "eval_bc.json", [True, True, False]),
+                       (run / "eval_bc.json", [False, True])):
+        data = json.loads(path.read_text())
+        data["splits"]["seen"]["episodes"] = [ep("seen", k, w) for k, w in enumerate(seen)]
+        path.write_text(json.dumps(data))
+    for r, (n, won, share) in enumerate(((110, 100, 0.0), (110, 104, 0.0)), start=2):
+        (chain / f"dagger{r}_manifest.json").write_text(json.dumps(
+            {"episodes": n, "successful_episodes": won, "oracle_share": share}))
+    lines = dagger_table(tmp_path).splitlines()
+    assert len(lines) == 3
+    cells = [c.strip() for c in lines[2].strip("|").split("|")]
+    assert cells == ["faucet", "110 (100; 0), 110 (104; 0)",
+                     "0.500 (20/40) / 0.250 (10/40)", "0.850 (34/40) / 0.625 (25/40)",
+                     "2/2 vs 1/2 (1.00); —", "yes / yes", "0.836 / 0.587"]
