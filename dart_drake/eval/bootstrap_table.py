@@ -6,7 +6,8 @@ both from ``scripts/evaluate.py`` (σ = 0, 20 episodes per instance, seen and un
 ``bootstrap.json`` (the demo set's manifest), ``metrics.csv``, the demo and DAgger
 manifests and each DAgger round's BC record (``dagger_bc<r>_bootstrap.json``), and
 ``selection.json`` when the run chose between the two on validation seeds
-(``scripts/select_policy.py``).
+(``scripts/select_policy.py``), ``replays/filmstrip.json`` (``scripts/filmstrip.py``) and
+``dagger_chain/`` when BC alone had further DAgger rounds (``scripts/dagger_chain.sh``).
 :func:`render_table` puts them beside the paper's DART row and the oracle's own rates
 (``results/oracle.json``); families without a run show "—".
 
