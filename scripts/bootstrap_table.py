@@ -2,8 +2,8 @@
 """Print the per-family Markdown table of results/bootstrap.md from the committed
 dart_bootstrap runs (results/train/dart_bootstrap_<family>/: eval.json, eval_bc.json,
 bootstrap.json, metrics.csv, the demo and DAgger manifests, replays/filmstrip.json,
-dagger_chain/) beside the paper's DART row and the oracle's rates (results/oracle.json);
-dart_drake/eval/bootstrap_table.py.
+dagger_chain/, bc_variants/) beside the paper's DART row and the oracle's rates
+(results/oracle.json); dart_drake/eval/bootstrap_table.py.
 
     python scripts/bootstrap_table.py [--train results/train] [--oracle results/oracle.json]
     python scripts/bootstrap_table.py --test     # smoke: the committed files, checked
@@ -17,11 +17,11 @@ from pathlib import Path
 
 from dart_drake.eval.bootstrap_table import (
     PAPER_DART,
-    dagger_table,
     failure_table,
     paired_table,
     render_table,
     replay_table,
+    variants_table,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,9 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     print(paired_table(args.train))
     print("\nFailure replays (scripts/filmstrip.py; each folder's replays/):\n")
     print(replay_table(args.train))
-    print("\nBC alone after further DAgger rounds (scripts/dagger_chain.sh; each folder's "
-          "dagger_chain/):\n")
-    print(dagger_table(args.train))
+    print("\nBC alone trained otherwise (scripts/dagger_chain.sh, scripts/bc_variants.sh; "
+          "each folder's dagger_chain/ and bc_variants/):\n")
+    print(variants_table(args.train))
     if args.test:
         missing = [f for f in PAPER_DART if f"| {f} |" not in text]
         if missing:

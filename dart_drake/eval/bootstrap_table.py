@@ -7,7 +7,8 @@ both from ``scripts/evaluate.py`` (σ = 0, 20 episodes per instance, seen and un
 manifests and each DAgger round's BC record (``dagger_bc<r>_bootstrap.json``), and
 ``selection.json`` when the run chose between the two on validation seeds
 (``scripts/select_policy.py``), ``replays/filmstrip.json`` (``scripts/filmstrip.py``) and
-``dagger_chain/`` when BC alone had further DAgger rounds (``scripts/dagger_chain.sh``).
+``dagger_chain/`` and ``bc_variants/`` when BC alone was also trained otherwise
+(``scripts/dagger_chain.sh``, ``scripts/bc_variants.sh``).
 :func:`render_table` puts them beside the paper's DART row and the oracle's own rates
 (``results/oracle.json``); families without a run show "—".
 
@@ -238,44 +239,58 @@ def paired_table(train: Path) -> str:
     return "\n".join(rows)
 
 
-DAGGER_CHAIN = "dagger_chain"
+VARIANT_DIRS = ("dagger_chain", "bc_variants")
 
 
-def dagger_table(train: Path) -> str:
-    """BC alone after further DAgger rounds (``scripts/dagger_chain.sh``; each run
-    folder's ``dagger_chain/``: ``eval_bc.json`` of the chain's last BC and each round's
-    ``dagger<r>_manifest.json``) against the run's own BC alone (``eval_bc.json``) and the
-    paper's DART: the rounds (episodes, how many the policy solved, the oracle's share of
-    the executed steps), both evaluations, the same-seed successes with their Fisher p,
-    and whether the chain's BC reaches the paper."""
-    rows = ["| family | further DAgger rounds: episodes (solved while collecting; oracle "
-            "share) | BC alone before seen / unseen | BC alone after the rounds seen / "
-            "unseen | same seeds, after / before (two-sided Fisher p) seen; unseen | "
-            "after ≥ paper | paper DART seen / unseen |", "|---|---|---|---|---|---|---|"]
+def _in_loop(record: dict) -> str:
+    m = record["metrics"]
+    return " / ".join(f"{m[f'eval/bc_{s}_success_rate']:.3f}"
+                      if f"eval/bc_{s}_success_rate" in m else "—" for s in SPLITS)
+
+
+def variants_table(train: Path) -> str:
+    """BC alone trained otherwise than in the run (``scripts/dagger_chain.sh`` writes
+    ``dagger_chain/``, ``scripts/bc_variants.sh`` ``bc_variants/``): for each
+    ``eval_<name>.json`` there, with its BC record ``<name>_bootstrap.json`` beside it, the
+    training data (episodes and transitions of the demos and DAgger rounds), the BC run's
+    in-loop check (1 episode per instance), the evaluation, the same-seed successes
+    against the run's own BC alone with their Fisher p, and whether it reaches the
+    paper's DART. Each family's first row is the run's own BC alone (``bootstrap.json``,
+    ``eval_bc.json``)."""
+    rows = ["| family | BC alone | demo episodes (transitions) | in-loop check seen / "
+            "unseen | evaluation seen / unseen | same seeds as the run's BC alone: "
+            "successes (two-sided Fisher p) seen; unseen | ≥ paper DART |",
+            "|---|---|---|---|---|---|---|"]
     for run in sorted(train.glob("dart_bootstrap_*")):
-        chain = run / DAGGER_CHAIN
-        if not (chain / "eval_bc.json").exists():
+        evals = [(f"`{sub}/{ev.stem.removeprefix('eval_')}`", ev,
+                  ev.with_name(f"{ev.stem.removeprefix('eval_')}_bootstrap.json"))
+                 for sub in VARIANT_DIRS for ev in sorted((run / sub).glob("eval_*.json"))]
+        if not evals:
             continue
         family = run.name.removeprefix("dart_bootstrap_")
-        rounds = [json.loads(m.read_text()) for m in sorted(chain.glob("dagger*_manifest.json"))]
-        rounds_cell = ", ".join(f"{m['episodes']} ({m['successful_episodes']}; "
-                                f"{m['oracle_share']:g})" for m in rounds) or "—"
-        after = _rates(chain / "eval_bc.json")
-        same = "—"
-        if (run / "eval_bc.json").exists():
-            a, b = (json.loads(p.read_text())["splits"]
-                    for p in (chain / "eval_bc.json", run / "eval_bc.json"))
-            cells = []
-            for split in SPLITS:
-                pairs = _pairs(a, b, split)
-                won, p_value = _wins(pairs) if pairs else ([0, 0], 1.0)
-                cells.append(f"{won[0]}/{len(pairs)} vs {won[1]}/{len(pairs)} ({p_value:.2f})"
-                             if pairs else "—")
-            same = "; ".join(cells)
         paper = PAPER_DART.get(family)
-        paper_cell = f"{paper[0]:.3f} / {paper[1]:.3f}" if paper else "—"
-        rows.append(f"| {family} | {rounds_cell} | {_cell(_rates(run / 'eval_bc.json'))} | "
-                    f"{_cell(after)} | {same} | {_beats(after, paper)} | {paper_cell} |")
+        base = run / "eval_bc.json"
+        base_splits = json.loads(base.read_text())["splits"] if base.exists() else None
+        for label, ev, rec_path in [("the run's", base, run / "bootstrap.json"), *evals]:
+            rec = json.loads(rec_path.read_text()) if rec_path.exists() else None
+            data = (f"{rec['metrics']['bootstrap/demo_episodes']:.0f} "
+                    f"({rec['metrics']['bootstrap/demo_transitions']:.0f})" if rec else "—")
+            rates = _rates(ev)
+            same = "—"
+            if base_splits is not None and ev != base and ev.exists():
+                splits = json.loads(ev.read_text())["splits"]
+                cells = []
+                for split in SPLITS:
+                    pairs = _pairs(splits, base_splits, split)
+                    if pairs:
+                        won, p_value = _wins(pairs)
+                        cells.append(f"{won[0]}/{len(pairs)} vs {won[1]}/{len(pairs)} "
+                                     f"({p_value:.2f})")
+                    else:
+                        cells.append("—")
+                same = "; ".join(cells)
+            rows.append(f"| {family} | {label} | {data} | {_in_loop(rec) if rec else '—'} | "
+                        f"{_cell(rates)} | {same} | {_beats(rates, paper)} |")
     return "\n".join(rows)
 
 

@@ -8,12 +8,12 @@ import sys
 from pathlib import Path
 
 from dart_drake.eval.bootstrap_table import (
-    dagger_table,
     failure_table,
     family_row,
     paired_table,
     render_table,
     replay_table,
+    variants_table,
 )
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -148,28 +148,35 @@ def test_replay_table_reads_the_filmstrip_summaries(tmp_path):
 
 
 
-def test_dagger_table_compares_the_chain_with_the_runs_bc(tmp_path):
+def test_variants_table_compares_each_variant_with_the_runs_bc(tmp_path):
     run = _run(tmp_path)
-    (tmp_path / "dart_bootstrap_box").mkdir()  # no dagger_chain/: no row
-    chain = run / "dagger_chain"
+    (tmp_path / "dart_bootstrap_box").mkdir()  # no variants: no row
+    chain = run / "bc_variants"
     chain.mkdir()
-    _eval(chain / "eval.json", [1.0, 1.0], [1.0, 1.0])            # not the chain's record
-    _eval(chain / "eval_bc.json", [0.9, 0.8], [0.75, 0.5])         # 34/40, 25/40
+    _eval(chain / "eval_bc_more.json", [0.9, 0.8], [0.75, 0.5])    # 34/40, 25/40
+    (chain / "bc_more_bootstrap.json").write_text(json.dumps({"metrics": {
+        "bootstrap/demo_episodes": 440.0, "bootstrap/demo_transitions": 35000.0,
+        "eval/bc_seen_success_rate": 10 / 11, "eval/bc_unseen_success_rate": 5 / 7}}))
+    _eval(chain / "eval_bc_demos.json", [0.1, 0.1], [0.0, 0.0])     # no record beside it
+    for d in ("bootstrap/demo_episodes", "bootstrap/demo_transitions"):
+        rec = json.loads((run / "bootstrap.json").read_text())
+        rec["metrics"][d] = 275.0
+        (run / "bootstrap.json").write_text(json.dumps(rec))
 
-    def ep(split, seed, success):
-        return {"instance": f"faucet/{split}/000", "seed": seed, "success": success}
+    def ep(seed, success):
+        return {"instance": "faucet/seen/000", "seed": seed, "success": success}
 
-    for path, seen in ((chain / "eval_bc.json", [True, True, False]),
+    for path, seen in ((chain / "eval_bc_more.json", [True, True, False]),
                        (run / "eval_bc.json", [False, True])):
         data = json.loads(path.read_text())
-        data["splits"]["seen"]["episodes"] = [ep("seen", k, w) for k, w in enumerate(seen)]
+        data["splits"]["seen"]["episodes"] = [ep(k, w) for k, w in enumerate(seen)]
         path.write_text(json.dumps(data))
-    for r, (n, won, share) in enumerate(((110, 100, 0.0), (110, 104, 0.0)), start=2):
-        (chain / f"dagger{r}_manifest.json").write_text(json.dumps(
-            {"episodes": n, "successful_episodes": won, "oracle_share": share}))
-    lines = dagger_table(tmp_path).splitlines()
-    assert len(lines) == 3
-    cells = [c.strip() for c in lines[2].strip("|").split("|")]
-    assert cells == ["faucet", "110 (100; 0), 110 (104; 0)",
-                     "0.500 (20/40) / 0.250 (10/40)", "0.850 (34/40) / 0.625 (25/40)",
-                     "2/2 vs 1/2 (1.00); —", "yes / yes", "0.836 / 0.587"]
+    lines = variants_table(tmp_path).splitlines()
+    rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in lines[2:]]
+    assert [r[:2] for r in rows] == [["faucet", "the run's"], ["faucet", "`bc_variants/bc_demos`"],
+                                     ["faucet", "`bc_variants/bc_more`"]]
+    assert rows[0][2:] == ["275 (275)", "— / —", "0.500 (20/40) / 0.250 (10/40)", "—",
+                           "no / no"]
+    assert rows[1][2:4] == ["—", "—"] and rows[1][6] == "no / no"
+    assert rows[2][2:] == ["440 (35000)", "0.909 / 0.714", "0.850 (34/40) / 0.625 (25/40)",
+                           "2/2 vs 1/2 (1.00); —", "yes / yes"]
