@@ -24,3 +24,33 @@ def test_help(script):
                          text=True, timeout=300, cwd=ROOT)
     assert res.returncode == 0, res.stderr
     assert "usage:" in res.stdout and len(res.stdout.splitlines()) > 3
+
+
+def test_dagger_labels_measures_the_gap_per_third(tmp_path):
+    import json
+
+    import numpy as np
+
+    shards = tmp_path / "round" / "shards"
+    shards.mkdir(parents=True)
+    labels = np.zeros((9, 26), np.float32)
+    actions = labels.copy()
+    actions[:6, :6] = 0.3          # episode 0 (6 steps): 0.3 off on every arm entry
+    actions[6:, :6] = 0.0          # episode 1 (3 steps): no gap ...
+    actions[8, :3] = 0.6           # ... except its last step, 0.3 on average
+    actions[:, 6:] = 1.0           # hand entries are not counted
+    np.savez(shards / "x.npz", actions=actions, labels=labels,
+             episode=np.array([0] * 6 + [1] * 3, np.int32),
+             **{"ep.success": np.array([True, False])})
+    out = tmp_path / "gaps.json"
+    script = ROOT / "scripts" / "diagnostics" / "dagger_labels.py"
+    res = subprocess.run([sys.executable, str(script), str(tmp_path / "round"), "--out",
+                          str(out)], capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    got = json.loads(out.read_text())[str(tmp_path / "round")]
+    assert got["successful"] == {"episodes": 1, "mean_length": 6.0,
+                                 "arm_gap_by_third": [0.3, 0.3, 0.3]}
+    assert got["failed"]["arm_gap_by_third"] == [0.0, 0.0, 0.3]
+    res = subprocess.run([sys.executable, str(script), str(tmp_path / "nowhere")],
+                         capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert res.returncode == 2 and "nowhere" in res.stderr
