@@ -248,30 +248,53 @@ def _in_loop(record: dict) -> str:
                       if f"eval/bc_{s}_success_rate" in m else "—" for s in SPLITS)
 
 
+def _validation(selection: Path, name: str) -> str:
+    """``name``'s validation successes in a ``select_policy.py`` record, marked when it was
+    the one chosen; "—" without the record or the candidate."""
+    if not selection.exists():
+        return "—"
+    sel = json.loads(selection.read_text())
+    c = sel["candidates"].get(name)
+    if c is None:
+        return "—"
+    return f"{c['successes']}/{c['episodes']}" + (" (chosen)" if sel["selected"] == name else "")
+
+
 def variants_table(train: Path) -> str:
     """BC alone trained otherwise than in the run (``scripts/dagger_chain.sh`` writes
-    ``dagger_chain/``, ``scripts/bc_variants.sh`` ``bc_variants/``): for each
-    ``eval_<name>.json`` there, with its BC record ``<name>_bootstrap.json`` beside it, the
+    ``dagger_chain/``, ``scripts/bc_variants.sh`` ``bc_variants/``): for each BC there
+    (its record ``<name>_bootstrap.json`` and, if it was evaluated, ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's
     in-loop check (1 episode per instance), the evaluation, the same-seed successes
     against the run's own BC alone with their Fisher p, and whether it reaches the
-    paper's DART. Each family's first row is the run's own BC alone (``bootstrap.json``,
+    paper's DART, and the validation successes of the folder's ``selection.json`` (the
+    same validation episodes as the run's own choice between BC alone and the final
+    policy, whose BC alone's count is on the first row, unmarked). Each family's first row is the run's own BC alone (``bootstrap.json``,
     ``eval_bc.json``)."""
     rows = ["| family | BC alone | demo episodes (transitions) | in-loop check seen / "
             "unseen | evaluation seen / unseen | same seeds as the run's BC alone: "
-            "successes (two-sided Fisher p) seen; unseen | ≥ paper DART |",
-            "|---|---|---|---|---|---|---|"]
+            "successes (two-sided Fisher p) seen; unseen | ≥ paper DART | validation "
+            "successes |", "|---|---|---|---|---|---|---|---|"]
     for run in sorted(train.glob("dart_bootstrap_*")):
-        evals = [(f"`{sub}/{ev.stem.removeprefix('eval_')}`", ev,
-                  ev.with_name(f"{ev.stem.removeprefix('eval_')}_bootstrap.json"))
-                 for sub in VARIANT_DIRS for ev in sorted((run / sub).glob("eval_*.json"))]
+        evals = []
+        for sub in VARIANT_DIRS:
+            names = {p.stem.removeprefix("eval_") for p in (run / sub).glob("eval_*.json")}
+            names |= {p.name.removesuffix("_bootstrap.json")
+                      for p in (run / sub).glob("*_bootstrap.json")}
+            evals += [(f"`{sub}/{n}`", run / sub / f"eval_{n}.json",
+                       run / sub / f"{n}_bootstrap.json") for n in sorted(names)]
         if not evals:
             continue
         family = run.name.removeprefix("dart_bootstrap_")
         paper = PAPER_DART.get(family)
         base = run / "eval_bc.json"
         base_splits = json.loads(base.read_text())["splits"] if base.exists() else None
-        for label, ev, rec_path in [("the run's", base, run / "bootstrap.json"), *evals]:
+        own = _validation(run / "selection.json", "bc_policy").removesuffix(" (chosen)")
+        rows_in = [("the run's", base, run / "bootstrap.json", own)]
+        rows_in += [(label, ev, rec, _validation(ev.parent / "selection.json",
+                                                 rec.name.removesuffix("_bootstrap.json")))
+                    for label, ev, rec in evals]
+        for label, ev, rec_path, val in rows_in:
             rec = json.loads(rec_path.read_text()) if rec_path.exists() else None
             data = (f"{rec['metrics']['bootstrap/demo_episodes']:.0f} "
                     f"({rec['metrics']['bootstrap/demo_transitions']:.0f})" if rec else "—")
@@ -290,7 +313,7 @@ def variants_table(train: Path) -> str:
                         cells.append("—")
                 same = "; ".join(cells)
             rows.append(f"| {family} | {label} | {data} | {_in_loop(rec) if rec else '—'} | "
-                        f"{_cell(rates)} | {same} | {_beats(rates, paper)} |")
+                        f"{_cell(rates)} | {same} | {_beats(rates, paper)} | {val} |")
     return "\n".join(rows)
 
 

@@ -158,6 +158,11 @@ def test_variants_table_compares_each_variant_with_the_runs_bc(tmp_path):
         "bootstrap/demo_episodes": 440.0, "bootstrap/demo_transitions": 35000.0,
         "eval/bc_seen_success_rate": 10 / 11, "eval/bc_unseen_success_rate": 5 / 7}}))
     _eval(chain / "eval_bc_demos.json", [0.1, 0.1], [0.0, 0.0])     # no record beside it
+    (chain / "bc_x_bootstrap.json").write_text((chain / "bc_more_bootstrap.json").read_text())
+    cands = {"bc_demos": {"successes": 20, "episodes": 33},
+             "bc_more": {"successes": 30, "episodes": 33}}
+    (chain / "selection.json").write_text(json.dumps({"selected": "bc_more",
+                                                      "candidates": cands}))
     for d in ("bootstrap/demo_episodes", "bootstrap/demo_transitions"):
         rec = json.loads((run / "bootstrap.json").read_text())
         rec["metrics"][d] = 275.0
@@ -174,9 +179,11 @@ def test_variants_table_compares_each_variant_with_the_runs_bc(tmp_path):
     lines = variants_table(tmp_path).splitlines()
     rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in lines[2:]]
     assert [r[:2] for r in rows] == [["faucet", "the run's"], ["faucet", "`bc_variants/bc_demos`"],
-                                     ["faucet", "`bc_variants/bc_more`"]]
+                                     ["faucet", "`bc_variants/bc_more`"],
+                                     ["faucet", "`bc_variants/bc_x`"]]
+    assert rows[3][2:] == ["440 (35000)", "0.909 / 0.714", "—", "—", "—", "—"]  # not evaluated
     assert rows[0][2:] == ["275 (275)", "— / —", "0.500 (20/40) / 0.250 (10/40)", "—",
-                           "no / no"]
-    assert rows[1][2:4] == ["—", "—"] and rows[1][6] == "no / no"
+                           "no / no", "—"]
+    assert rows[1][2:4] == ["—", "—"] and rows[1][6:] == ["no / no", "20/33"]
     assert rows[2][2:] == ["440 (35000)", "0.909 / 0.714", "0.850 (34/40) / 0.625 (25/40)",
-                           "2/2 vs 1/2 (1.00); —", "yes / yes"]
+                           "2/2 vs 1/2 (1.00); —", "yes / yes", "30/33 (chosen)"]
