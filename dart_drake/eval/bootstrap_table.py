@@ -269,8 +269,8 @@ def variants_table(train: Path) -> str:
     against the run's own BC alone with their Fisher p, and whether it reaches the
     paper's DART, and the validation successes of the folder's ``selection.json`` (the
     same validation episodes as the run's own choice between BC alone and the final
-    policy, whose BC alone's count is on the first row, unmarked). Each family's first row is the run's own BC alone (``bootstrap.json``,
-    ``eval_bc.json``)."""
+    policy, whose BC alone's count is on the first row, unmarked). Each family's first
+    row is the run's own BC alone (``bootstrap.json``, ``eval_bc.json``)."""
     rows = ["| family | BC alone | demo episodes (transitions) | in-loop check seen / "
             "unseen | evaluation seen / unseen | same seeds as the run's BC alone: "
             "successes (two-sided Fisher p) seen; unseen | ≥ paper DART | validation "
