@@ -3,50 +3,23 @@ with more per instance), chooses among them and given policies on validation see
 evaluates them. A stand-in interpreter records the commands the script runs (as in
 test_dagger_chain_sh.py), so the wiring is checked without the minutes a real run takes."""
 
-import json
-import os
-import stat
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-FAKE = """#!{exe}
-import json, os, sys
-args = sys.argv[1:]
-if args[0] == "-c":
-    print("{demos} 20")
-    sys.exit(0)
-with open("{log}", "a") as f:
-    f.write(json.dumps(args) + "\\n")
-if "--out" in args and args[0].endswith("train.py"):
-    ckpt = os.path.join(args[args.index("--out") + 1], "checkpoints")
-    os.makedirs(ckpt, exist_ok=True)
-    open(os.path.join(ckpt, "bc_policy.pt"), "w").close()
-"""
 
-
-def _run(tmp_path: Path, env: dict, expect_rc: int = 0) -> tuple[list[list[str]], str]:
-    log, out = tmp_path / "calls.jsonl", tmp_path / "variants"
-    fake = tmp_path / "python"
-    fake.write_text(FAKE.format(exe=sys.executable, demos=tmp_path / "demos", log=log))
-    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
-    res = subprocess.run(["bash", str(ROOT / "scripts" / "bc_variants.sh"), "faucet",
-                          str(out)], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHON": str(fake), **env})
-    assert res.returncode == expect_rc, res.stderr
-    calls = [json.loads(x) for x in log.read_text().splitlines()] if log.exists() else []
-    return calls, res.stderr
+def _run(stub_run, tmp_path: Path, env: dict,
+         expect_rc: int = 0) -> tuple[list[list[str]], str]:
+    return stub_run("bc_variants.sh", ["faucet", str(tmp_path / "variants")], env,
+                    f"{tmp_path / 'demos'} 20", expect_rc)
 
 
 def _arg(call: list[str], flag: str) -> str:
     return call[call.index(flag) + 1]
 
 
-def test_two_variants_a_choice_with_the_given_policy_then_evaluations(tmp_path):
+def test_two_variants_a_choice_with_the_given_policy_then_evaluations(stub_run, tmp_path):
     given = tmp_path / "run_bc.pt"
     given.write_text("")
-    calls, _ = _run(tmp_path, {"COMPARE": f"bc1={given}"})
+    calls, _ = _run(stub_run, tmp_path, {"COMPARE": f"bc1={given}"})
     assert [Path(c[0]).name for c in calls] == [
         "collect_demos.py", "collect_demos.py", "train.py", "train.py", "select_policy.py",
         "evaluate.py", "evaluate.py"]
@@ -66,19 +39,19 @@ def test_two_variants_a_choice_with_the_given_policy_then_evaluations(tmp_path):
     assert _arg(ev1, "--episodes-per-instance") == "20" and _arg(ev1, "--split") == "both"
 
 
-def test_no_extra_no_evaluation_and_kept_outputs(tmp_path):
-    calls, _ = _run(tmp_path, {"EXTRA": "0", "EVAL_EPISODES": "0"})
+def test_no_extra_no_evaluation_and_kept_outputs(stub_run, tmp_path):
+    calls, _ = _run(stub_run, tmp_path, {"EXTRA": "0", "EVAL_EPISODES": "0"})
     # one variant and nothing to compare it with: no choice
     assert [Path(c[0]).name for c in calls] == ["collect_demos.py", "train.py"]
     (tmp_path / "calls.jsonl").unlink()
-    calls, _ = _run(tmp_path, {"EXTRA": "0"})   # the BC exists: only the evaluation
+    calls, _ = _run(stub_run, tmp_path, {"EXTRA": "0"})   # the BC exists: only the evaluation
     assert [Path(c[0]).name for c in calls] == ["collect_demos.py", "evaluate.py"]
 
 
-def test_bad_inputs_name_the_bad_value(tmp_path):
-    _, err = _run(tmp_path, {"COMPARE": f"bc1={tmp_path}/missing.pt"}, expect_rc=2)
+def test_bad_inputs_name_the_bad_value(stub_run, tmp_path):
+    _, err = _run(stub_run, tmp_path, {"COMPARE": f"bc1={tmp_path}/missing.pt"}, expect_rc=2)
     assert "missing.pt" in err
-    _, err = _run(tmp_path, {"COMPARE": "no_equals_sign"}, expect_rc=2)
+    _, err = _run(stub_run, tmp_path, {"COMPARE": "no_equals_sign"}, expect_rc=2)
     assert "no_equals_sign" in err
-    _, err = _run(tmp_path, {"EXTRA": "-1"}, expect_rc=2)
+    _, err = _run(stub_run, tmp_path, {"EXTRA": "-1"}, expect_rc=2)
     assert "EXTRA" in err and "-1" in err

@@ -3,54 +3,29 @@ rounds, training, curve, evaluations). Each step's Python is tested on its own
 (tests/rl/test_bootstrap_cli.py); here a stand-in interpreter records the commands the
 script runs, so the wiring is checked without the minutes a real run takes."""
 
-import json
-import os
-import stat
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-FAKE = """#!{exe}
-import json, os, sys
-args = sys.argv[1:]
-if args[0] == "-c":
-    print("{demos}")
-    sys.exit(0)
-with open("{log}", "a") as f:
-    f.write(json.dumps(args) + "\\n")
-for flag in ("--out", "--run"):
-    if flag in args:
-        os.makedirs(args[args.index(flag) + 1], exist_ok=True)
-"""
 
-
-def _run(tmp_path: Path, env: dict) -> list[list[str]]:
-    log, demos, out = tmp_path / "calls.jsonl", tmp_path / "demos", tmp_path / "run"
-    fake = tmp_path / "python"
-    fake.write_text(FAKE.format(exe=sys.executable, demos=demos, log=log))
-    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
-    res = subprocess.run(["bash", str(ROOT / "scripts" / "bootstrap_family.sh"), "faucet",
-                          str(out)], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHON": str(fake), **env})
-    assert res.returncode == 0, res.stderr
-    assert (out / "wall_time.txt").exists()
-    return [json.loads(line) for line in log.read_text().splitlines()]
+def _run(stub_run, tmp_path: Path, env: dict) -> list[list[str]]:
+    calls, _ = stub_run("bootstrap_family.sh", ["faucet", str(tmp_path / "run")], env,
+                        str(tmp_path / "demos"))
+    assert (tmp_path / "run" / "wall_time.txt").exists()
+    return calls
 
 
 def _script(call: list[str]) -> str:
     return Path(call[0]).name
 
 
-def test_default_is_demos_train_plot(tmp_path):
-    calls = _run(tmp_path, {})
+def test_default_is_demos_train_plot(stub_run, tmp_path):
+    calls = _run(stub_run, tmp_path, {})
     assert [_script(c) for c in calls] == ["collect_demos.py", "train.py", "plot_training.py"]
     assert "--dagger" not in calls[1] and "--steps" not in calls[1]
     assert "--policy" not in calls[0]
 
 
-def test_dagger_rounds_chain_bc_policies_and_feed_training(tmp_path):
-    calls = _run(tmp_path, {"DAGGER": "2", "DAGGER_EPISODES": "7", "DAGGER_SHARE": "0.2",
+def test_dagger_rounds_chain_bc_policies_and_feed_training(stub_run, tmp_path):
+    calls = _run(stub_run, tmp_path, {"DAGGER": "2", "DAGGER_EPISODES": "7", "DAGGER_SHARE": "0.2",
                             "STEPS": "1234", "EVAL": "1"})
     names = [_script(c) for c in calls]
     assert names == ["collect_demos.py", "train.py", "collect_demos.py", "train.py",
@@ -80,11 +55,11 @@ def test_dagger_rounds_chain_bc_policies_and_feed_training(tmp_path):
     assert ckpts == [f"{run}/checkpoints/last.pt", f"{run}/checkpoints/bc_policy.pt"]
 
 
-def test_existing_evaluations_are_kept(tmp_path):
+def test_existing_evaluations_are_kept(stub_run, tmp_path):
     (tmp_path / "run").mkdir()
     (tmp_path / "run" / "eval_bc.json").write_text("{}")
     (tmp_path / "run" / "selection.json").write_text("{}")
-    calls = _run(tmp_path, {"EVAL": "1"})
+    calls = _run(stub_run, tmp_path, {"EVAL": "1"})
     assert "select_policy.py" not in [_script(c) for c in calls]
     evals = [c[c.index("--checkpoint") + 1] for c in calls if _script(c) == "evaluate.py"]
     assert evals == [f"{tmp_path}/run/checkpoints/last.pt"]

@@ -1,44 +1,15 @@
 """scripts/dagger_chain.sh chains DAgger rounds for BC alone (demos, then per round: the
 latest BC drives, BC on the union), then evaluates the last BC. A stand-in interpreter
-records the commands the script runs (as in test_bootstrap_family_sh.py), so the wiring
+records the commands the script runs (tests/conftest.py's stub_run), so the wiring
 is checked without the minutes a real round takes."""
 
-import json
-import os
-import stat
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-FAKE = """#!{exe}
-import json, os, sys
-args = sys.argv[1:]
-if args[0] == "-c":
-    print("{demos}")
-    sys.exit(0)
-with open("{log}", "a") as f:
-    f.write(json.dumps(args) + "\\n")
-if "--out" in args:
-    os.makedirs(args[args.index("--out") + 1], exist_ok=True)
-    if args[0].endswith("train.py"):
-        ckpt = os.path.join(args[args.index("--out") + 1], "checkpoints")
-        os.makedirs(ckpt, exist_ok=True)
-        open(os.path.join(ckpt, "bc_policy.pt"), "w").close()
-"""
 
-
-def _run(tmp_path: Path, env: dict, expect_rc: int = 0) -> tuple[list[list[str]], str]:
-    log, demos, out = tmp_path / "calls.jsonl", tmp_path / "demos", tmp_path / "chain"
-    fake = tmp_path / "python"
-    fake.write_text(FAKE.format(exe=sys.executable, demos=demos, log=log))
-    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
-    res = subprocess.run(["bash", str(ROOT / "scripts" / "dagger_chain.sh"), "faucet",
-                          str(out)], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHON": str(fake), **env})
-    assert res.returncode == expect_rc, res.stderr
-    calls = [json.loads(x) for x in log.read_text().splitlines()] if log.exists() else []
-    return calls, res.stderr
+def _run(stub_run, tmp_path: Path, env: dict,
+         expect_rc: int = 0) -> tuple[list[list[str]], str]:
+    return stub_run("dagger_chain.sh", ["faucet", str(tmp_path / "chain")], env,
+                    str(tmp_path / "demos"), expect_rc)
 
 
 def _arg(call: list[str], flag: str) -> str:
@@ -49,8 +20,8 @@ def _dagger(call: list[str]) -> list[str]:
     return call[call.index("--dagger") + 1:] if "--dagger" in call else []
 
 
-def test_default_trains_bc0_then_two_rounds_and_evaluates(tmp_path):
-    calls, _ = _run(tmp_path, {})
+def test_default_trains_bc0_then_two_rounds_and_evaluates(stub_run, tmp_path):
+    calls, _ = _run(stub_run, tmp_path, {})
     names = [Path(c[0]).name for c in calls]
     assert names == ["collect_demos.py", "train.py", "collect_demos.py", "train.py",
                      "collect_demos.py", "train.py", "evaluate.py"]
@@ -69,13 +40,13 @@ def test_default_trains_bc0_then_two_rounds_and_evaluates(tmp_path):
         f"{out}/bc2/checkpoints/bc_policy.pt"
 
 
-def test_start_first_keep_and_no_evaluation(tmp_path):
+def test_start_first_keep_and_no_evaluation(stub_run, tmp_path):
     start = tmp_path / "start.pt"
     start.write_text("")
     keep = tmp_path / "old_round"
     keep.mkdir()
     (keep / "manifest.json").write_text("{}")
-    calls, _ = _run(tmp_path, {"START": str(start), "FIRST": "3", "ROUNDS": "1",
+    calls, _ = _run(stub_run, tmp_path, {"START": str(start), "FIRST": "3", "ROUNDS": "1",
                                "EPISODES": "4", "SHARE": "0.2", "KEEP": str(keep),
                                "EVAL_EPISODES": "0"})
     assert [Path(c[0]).name for c in calls] == ["collect_demos.py", "collect_demos.py",
@@ -88,20 +59,20 @@ def test_start_first_keep_and_no_evaluation(tmp_path):
     assert _arg(bc3, "--out") == f"{out}/bc3"
 
 
-def test_finished_rounds_and_evaluation_are_kept(tmp_path):
+def test_finished_rounds_and_evaluation_are_kept(stub_run, tmp_path):
     out = tmp_path / "chain"
     for r in ("bc0", "bc1"):
         (out / r / "checkpoints").mkdir(parents=True)
         (out / r / "checkpoints" / "bc_policy.pt").write_text("")
     (out / "eval_bc.json").write_text("{}")
-    calls, _ = _run(tmp_path, {"ROUNDS": "1"})
+    calls, _ = _run(stub_run, tmp_path, {"ROUNDS": "1"})
     assert [Path(c[0]).name for c in calls] == ["collect_demos.py", "collect_demos.py"]
 
 
-def test_bad_inputs_name_the_bad_value(tmp_path):
-    _, err = _run(tmp_path, {"START": str(tmp_path / "missing.pt")}, expect_rc=2)
+def test_bad_inputs_name_the_bad_value(stub_run, tmp_path):
+    _, err = _run(stub_run, tmp_path, {"START": str(tmp_path / "missing.pt")}, expect_rc=2)
     assert "missing.pt" in err
-    _, err = _run(tmp_path, {"KEEP": str(tmp_path / "nowhere")}, expect_rc=2)
+    _, err = _run(stub_run, tmp_path, {"KEEP": str(tmp_path / "nowhere")}, expect_rc=2)
     assert "nowhere" in err
-    _, err = _run(tmp_path, {"ROUNDS": "0"}, expect_rc=2)
+    _, err = _run(stub_run, tmp_path, {"ROUNDS": "0"}, expect_rc=2)
     assert "ROUNDS" in err and "0" in err
