@@ -29,6 +29,9 @@ class EncoderConfig:
       vocab_size: LTL vocabulary size; 0 = ``len(ltl_vocabulary())`` of the env, filled
         in by the training loop before the encoder is built.
       proprio_dim: length of ``proprioception``.
+      time_input: feed t/H (the last ``proprioception`` entry) to the networks; false
+        zeroes it in the encoder (stored rows keep it), so that a cloned policy cannot key
+        its phase changes on the clock instead of on the state (docs/rl.md).
       use_mpo: include o_MP (3) in ǒ.
       seed: initialisation seed of the trainable parts.
     """
@@ -46,6 +49,7 @@ class EncoderConfig:
     ltl_out: int = 32
     vocab_size: int = 0
     proprio_dim: int = 46
+    time_input: bool = True
     use_mpo: bool = True
     seed: int = 0
 

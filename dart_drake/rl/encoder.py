@@ -133,7 +133,10 @@ class ObservationEncoder(nn.Module):
         parts.append(self.encode_ltl(batch["ltl_tokens"]))
         if self.config.use_mpo:
             parts.append(batch["mpo"].float())
-        parts.append(batch["proprio"].float())
+        prop = batch["proprio"].float()
+        if not self.config.time_input:
+            prop = torch.cat([prop[:, :-1], torch.zeros_like(prop[:, -1:])], dim=-1)
+        parts.append(prop)
         return torch.cat(parts, dim=-1)
 
     def trainable_parameters(self) -> list[nn.Parameter]:
