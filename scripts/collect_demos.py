@@ -31,7 +31,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from dart_drake.rl.config import TrainConfig, load_train_config
-from dart_drake.rl.demos import collect_instance, done_record, write_manifest
+from dart_drake.rl.demos import EXPERTS, collect_instance, done_record, write_manifest
 
 BOOTSTRAP_CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "dart_bootstrap"
 
@@ -80,6 +80,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--oracle-share", type=float, default=0.0,
                    help="with --policy: probability per step that the oracle's own action "
                         "is executed instead (default 0)")
+    p.add_argument("--expert", choices=EXPERTS, default=None,
+                   help="who acts and labels (default: the config's bootstrap.demo_expert, "
+                        "oracle without one): oracle (the phase-machine oracle) or "
+                        "feedback (the state-feedback expert, dart_drake/oracle/feedback.py: "
+                        "its labels depend on the state alone, what DAgger needs; single-"
+                        "stroke families only)")
     p.add_argument("--max-instances", type=int, default=0,
                    help="only the split's first N instances (0 = all)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar (for logs)")
@@ -97,6 +103,8 @@ def main(argv: list[str] | None = None) -> int:
         args.episodes_per_instance = config.bootstrap.demo_episodes_per_instance
     if args.action_noise is None:
         args.action_noise = config.bootstrap.demo_action_noise
+    if args.expert is None:
+        args.expert = config.bootstrap.demo_expert
     if args.policy is not None:
         if args.out is None:
             p.error("--policy needs --out (a directory of its own, not the oracle demos')")
@@ -122,7 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     records = {i: r for i, r in records.items() if r is not None and r["seeds"] == seeds
                and r.get("action_noise", 0.0) == args.action_noise
                and r.get("policy") == args.policy
-               and r.get("oracle_share", 0.0) == args.oracle_share}
+               and r.get("oracle_share", 0.0) == args.oracle_share
+               and r.get("expert", "oracle") == args.expert}
     todo = [i for i in ids if i not in records]
     print(f"{config.env.family}/{config.env.split}: {len(ids)} instances x {len(seeds)} "
           f"episodes; {len(records)} shards done, {len(todo)} to collect "
@@ -135,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.workers == 1:
         for iid in todo:
             records[iid] = collect_instance(config, iid, seeds, out, args.action_noise,
-                                            args.policy, args.oracle_share)
+                                            args.policy, args.oracle_share, args.expert)
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(last=f"{records[iid]['successes']}/{len(seeds)}")
@@ -143,7 +152,8 @@ def main(argv: list[str] | None = None) -> int:
         with ProcessPoolExecutor(args.workers,
                                  mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = {pool.submit(collect_instance, config, iid, seeds, out,
-                                   args.action_noise, args.policy, args.oracle_share): iid
+                                   args.action_noise, args.policy, args.oracle_share,
+                                   args.expert): iid
                        for iid in todo}
             for fut in as_completed(futures):
                 records[futures[fut]] = fut.result()

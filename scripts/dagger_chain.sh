@@ -5,6 +5,9 @@
 # config's oracle demos + the earlier rounds + this one. The last round's BC is evaluated
 # (20 episodes per instance, both splits, σ = 0). No online phase.
 # Usage: scripts/dagger_chain.sh FAMILY OUT_DIR
+#   CONFIG=YAML     the TrainConfig (default configs/dart_bootstrap/FAMILY.yaml); its
+#                   bootstrap.demo_expert acts and labels the demos and every round
+#                   (configs/dart_bootstrap_feedback/: the state-feedback expert)
 #   START=CKPT      the first round's driver (default: BC alone on the demos -> OUT/bc0)
 #   FIRST=K         the first round's number (default 1); round r's seeds are
 #                   100·r + 0..EPISODES-1 (training seeds, disjoint from validation 2·10⁹ +
@@ -20,7 +23,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 fam=${1:?usage: scripts/dagger_chain.sh FAMILY OUT_DIR}
 out=${2:?usage: scripts/dagger_chain.sh FAMILY OUT_DIR}
-cfg=configs/dart_bootstrap/${fam}.yaml
+cfg=${CONFIG:-configs/dart_bootstrap/${fam}.yaml}
 py=${PYTHON:-.venv/bin/python}
 first=${FIRST:-1}
 rounds=${ROUNDS:-2}
@@ -50,7 +53,7 @@ fi
 [ -f "$driver" ] || { echo "no policy at $driver (START=${START:-})" >&2; exit 2; }
 for r in $(seq "$first" $((first + rounds - 1))); do
     dir=$out/dagger$r
-    stamp "DAgger round $r: $driver drives (oracle share ${SHARE:-0}), the oracle labels -> $dir"
+    stamp "DAgger round $r: $driver drives (expert share ${SHARE:-0}), the expert labels -> $dir"
     $py scripts/collect_demos.py --config "$cfg" --seed $((100 * r)) --out "$dir" --workers 2 \
         --episodes-per-instance "${EPISODES:-10}" --policy "$driver" \
         --oracle-share "${SHARE:-0}" --no-progress

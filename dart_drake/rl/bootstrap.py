@@ -151,6 +151,11 @@ def _check_manifest(path: str, manifest: dict, expect: dict | None) -> None:
             if got[key] != expect[key]:
                 raise ValueError(f"demos {path}: {key} {got[key]!r} differs from the run's "
                                  f"{expect[key]!r}; collect them with this config")
+        # demos and DAgger labels of the other expert would mix two control laws
+        got_expert = manifest.get("expert", got.get("expert", "oracle"))
+        if got_expert != expect.get("expert", "oracle"):
+            raise ValueError(f"demos {path}: labelled by the {got_expert!r} expert, the run's "
+                             f"bootstrap.demo_expert is {expect.get('expert', 'oracle')!r}")
         # the stored rewards feed the critic's warm start: they must be the run's
         if got["env"].get("reward") != expect["env"]["reward"]:
             raise ValueError(f"demos {path}: reward {got['env'].get('reward')!r} differs from "

@@ -172,8 +172,10 @@ class BootstrapConfig:
       demos: the directory ``scripts/collect_demos.py`` wrote (manifest.json + shards).
       dagger: more such directories, DAgger rounds (``collect_demos.py --policy``), whose
         rows join the demos (rl/bootstrap.py).
-      demo_episodes_per_instance, demo_action_noise: ``collect_demos.py``'s defaults for
-        this config (``--episodes-per-instance``, ``--action-noise``).
+      demo_episodes_per_instance, demo_action_noise, demo_expert: ``collect_demos.py``'s
+        defaults for this config (``--episodes-per-instance``, ``--action-noise``,
+        ``--expert``: ``oracle``, the phase-machine oracle, or ``feedback``, the
+        state-feedback expert of ``dart_drake/oracle/feedback.py``).
       bc_updates, bc_batch_size: behaviour cloning: denoising-loss (Eq. 10) steps of the
         actor and the LTL encoder on the demos' actions.
       critic_warm_start: ``mc``: regress both critics on the demos' discounted
@@ -201,6 +203,7 @@ class BootstrapConfig:
     dagger: list[str] = field(default_factory=list)
     demo_episodes_per_instance: int = 10
     demo_action_noise: float = 0.0
+    demo_expert: str = "oracle"
     bc_updates: int = 2000
     bc_batch_size: int = 256
     critic_warm_start: str = "mc"
@@ -216,6 +219,9 @@ class BootstrapConfig:
         if self.enabled and not self.demos:
             raise ValueError("bootstrap.enabled needs bootstrap.demos (a collect_demos.py "
                              "output directory)")
+        if self.demo_expert not in ("oracle", "feedback"):
+            raise ValueError(f"bootstrap.demo_expert must be oracle or feedback, got "
+                             f"{self.demo_expert!r}")
         for d in self.dagger:
             if not isinstance(d, str) or not d:
                 raise ValueError(f"bootstrap.dagger entries must be directories, got {d!r}")

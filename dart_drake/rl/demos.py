@@ -112,18 +112,36 @@ def shard_name(instance_id: str) -> str:
     return instance_id.replace("/", "_")
 
 
+#: The experts that label demos: the phase-machine oracle and the state-feedback one.
+EXPERTS = ("oracle", "feedback")
+
+
+def expert_factory(expert: str):
+    """``oracle_factory`` of :func:`dart_drake.oracle.run_env_episode` for ``expert``."""
+    if expert == "feedback":
+        from dart_drake.oracle.feedback import make_feedback_oracle
+
+        return make_feedback_oracle
+    from dart_drake.oracle.controller import make_oracle
+
+    return make_oracle
+
+
 def _stack(rows: list[dict]) -> dict:
     return {k: np.stack([np.asarray(r[k]) for r in rows]) for k in rows[0]}
 
 
 def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path,
                      action_noise: float = 0.0, policy_checkpoint: str | None = None,
-                     oracle_share: float = 0.0) -> dict:
+                     oracle_share: float = 0.0, expert: str = "oracle") -> dict:
     """Run the oracle on ``instance_id`` for each seed and write its shard (module
     docstring); ``config`` is the TrainConfig whose env/encoder/planner the demos use.
     ``action_noise``: :class:`RecordingEnv`'s disturbance. ``policy_checkpoint``: a
     DAgger round driven by that policy (σ = 0, seeded per episode and step), with
-    ``oracle_share``. Returns the shard's record (also written as ``<shard>.json``)."""
+    ``oracle_share``. ``expert``: ``oracle`` (the phase-machine oracle,
+    ``make_oracle``) or ``feedback`` (the state-feedback expert,
+    ``dart_drake.oracle.feedback``: its labels are a function of the state, the ones a
+    DAgger round needs). Returns the shard's record (also written as ``<shard>.json``)."""
     import torch
 
     from dart_drake.envs.dart_env import DartEnv
@@ -132,6 +150,8 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     from dart_drake.rl.loop import build_agent, load_agent, load_planner
     from dart_drake.rl.planner import ContactPlanner
 
+    if expert not in EXPERTS:
+        raise ValueError(f"expert must be one of {list(EXPERTS)}, got {expert!r}")
     torch.set_num_threads(1)
     out = Path(out) / "shards"
     out.mkdir(parents=True, exist_ok=True)
@@ -160,7 +180,8 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     failed, clipped, wall = [], 0, time.perf_counter()
     try:
         for seed in seeds:
-            res = run_env_episode(env, instance_id, int(seed))
+            res = run_env_episode(env, instance_id, int(seed),
+                                  oracle_factory=expert_factory(expert))
             clipped += env.clipped
             success = bool(res.extra.get("env_is_success", False))
             if not success:
@@ -213,6 +234,7 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     record = {"instance": instance_id, "seeds": [int(s) for s in seeds],
               "action_noise": float(action_noise),
               "policy": policy_checkpoint, "oracle_share": float(oracle_share),
+              "expert": expert,
               "kept": len(eps["seed"]), "successes": int(sum(eps["success"])),
               "failed": failed,
               "transitions": int(sum(eps["length"])), "clipped_action_entries": clipped,
@@ -243,7 +265,8 @@ def demo_settings(config) -> dict:
             "encoder": {k: v for k, v in asdict(config.encoder).items()
                         if k in ("pointnet", "pointnet_size", "finetune_pointnet",
                                  "observed_flag", "use_mpo", "proprio_dim")},
-            "planner": config.planner, "contact_planner": asdict(config.contact_planner)}
+            "planner": config.planner, "contact_planner": asdict(config.contact_planner),
+            "expert": config.bootstrap.demo_expert}
 
 
 def write_manifest(out: str | Path, config, records: list[dict], seed: int,
@@ -260,6 +283,7 @@ def write_manifest(out: str | Path, config, records: list[dict], seed: int,
         "action_noise": records[0]["action_noise"] if records else 0.0,
         "policy": records[0].get("policy") if records else None,
         "oracle_share": records[0].get("oracle_share", 0.0) if records else 0.0,
+        "expert": records[0].get("expert", "oracle") if records else "oracle",
         "instances": [r["instance"] for r in records], "episodes": episodes,
         "successful_episodes": succ, "failed_episodes": episodes - succ,
         "success_rate": succ / episodes if episodes else 0.0,

@@ -1,0 +1,137 @@
+"""A state-feedback expert for DAgger: the stroke oracle's control law with its phase
+re-derived from the state at every step, so that its action is a function of the state
+alone (no timers, no phase history).
+
+Why: :class:`dart_drake.oracle.controller.Oracle` is a phase machine. On the states a
+cloned policy reaches, its label depends on its own phase and the steps it has spent in
+it, so the labels describe the oracle's trajectory rather than corrections of the
+policy's (``results/bootstrap.md``, "What the runs say" 9). This expert answers "what
+should the hand do here" from the palm's pose relative to the stroke's attached pose:
+
+* the part at the stroke's end progress: ``hold`` (zero twist, the release shape);
+* the palm *engaged* — the hand touching the part, the palm near the attached pose of
+  the part's current angle (lagging it along the anchor's arc, as it does while a lid
+  turns under the hook, or ahead of it by at most ``lead`` plus a margin): ``actuate``
+  (the lead pose, the grasp shape);
+* the palm in the approach corridor — within ``corridor`` of the segment from the
+  pre-grasp pose to the attached pose, with the orientation nearly right: ``approach``
+  (the attached pose, slow, the pre-grasp shape);
+* otherwise ``pregrasp`` (the pre-grasp pose, fast, the pre-grasp shape).
+
+A hook that slips leaves the palm ahead of the part's arc by more than ``lead``, which
+is no longer engaged: the expert goes back to the pre-grasp pose (the phase machine's
+stall-and-regrasp, without its timer). Only single-stroke families without a lift are
+supported (the lids, the turn handles, the dispenser's push); the bucket's two strokes
+and the drawer's own oracle raise ``ValueError``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from dart_drake.oracle.controller import Oracle
+from dart_drake.oracle.geometry import rotation_vector
+
+
+class FeedbackOracle(Oracle):
+    """See the module docstring. ``task``: the episode's task (its contact summary).
+
+    Engaged, in :meth:`errors`' frame: |``back``| and |``side``| below ``engage`` (m),
+    ``along`` in [−``lag``, ``lead`` + ``margin``] (the palm lags the attached pose while
+    a lid turns under the hook), ``rot`` below ``engage_rot`` (rad), and the hand
+    touching the part or the part moved (progress above ``moved``). Also engaged,
+    touching or not: |``back``|, |``side``| below ``arrived`` and ``along`` in
+    [−``arrived``, ``lead`` + ``margin``]. The approach corridor: ``corridor`` (m) from
+    the pre-grasp-to-attached segment and ``rot`` below ``corridor_rot``."""
+
+    def __init__(self, plant, robot, obj, task, engage: float = 0.05, engage_rot: float = 0.35,
+                 lag: float = 0.25, corridor: float = 0.02, corridor_rot: float = 0.2,
+                 margin: float = 0.02, arrived: float = 0.012, moved: float = 0.02,
+                 **kwargs) -> None:
+        super().__init__(plant, robot, obj, **kwargs)
+        self.task = task
+        if len(self.strokes) != 1 or self.strokes[0].lift is not None:
+            raise ValueError(f"FeedbackOracle needs one stroke without a lift; {obj.category} "
+                             f"has {len(self.strokes)} stroke(s)")
+        for name, v in (("engage", engage), ("engage_rot", engage_rot), ("lag", lag),
+                        ("corridor", corridor), ("corridor_rot", corridor_rot),
+                        ("margin", margin), ("arrived", arrived), ("moved", moved)):
+            if not v > 0.0:
+                raise ValueError(f"{name} must be > 0, got {v!r}")
+        self.engage, self.engage_rot, self.lag = engage, engage_rot, lag
+        self.corridor, self.corridor_rot, self.margin = corridor, corridor_rot, margin
+        self.arrived, self.moved = arrived, moved
+
+    def errors(self, ctx) -> dict[str, float]:
+        """The palm's error from the attached pose of the part's current angle, in the
+        frame (t: the anchor's direction of motion towards the goal; n: towards the
+        pre-grasp pose, off t; b = t × n): ``along``, ``back``, ``side``, ``rot``
+        (rad), and ``corridor`` (distance from the pre-grasp-to-attached segment)."""
+        s = self.strokes[0]
+        js = self.joint_state(ctx)
+        X = self.palm_pose(ctx)
+        T = self.target_pose(s, js, js.q)
+        e = X.translation() - T.translation()
+        anchor = js.X_WF.multiply(self.anchor_F(s))
+        t = self.direction(js.q) * np.cross(js.axis, anchor - js.origin)
+        t /= max(np.linalg.norm(t), 1e-9)
+        P = self.target_pose(s, js, js.q, np.asarray(s.pre_offset, float)).translation()
+        seg = P - T.translation()
+        n = seg - (seg @ t) * t
+        n /= max(np.linalg.norm(n), 1e-9)
+        u = float(np.clip(e @ seg / max(seg @ seg, 1e-12), 0.0, 1.0))
+        return {"along": float(e @ t), "back": float(e @ n),
+                "side": float(e @ np.cross(t, n)),
+                "rot": float(np.linalg.norm(rotation_vector(
+                    T.rotation().matrix() @ X.rotation().matrix().T))),
+                "corridor": float(np.linalg.norm(e - u * seg)),
+                "progress": self.progress(js.q)}
+
+    def touching(self, ctx) -> bool:
+        """A finger or the palm touches the functional part."""
+        summary = self.task.contact_summary(ctx)
+        return bool(summary.fingers_on_functional) or summary.palm_on_functional
+
+    def classify(self, ctx) -> str:
+        """The phase the state implies (module docstring)."""
+        s = self.strokes[0]
+        e = self.errors(ctx)
+        if e["progress"] >= s.end_progress:
+            return "hold"
+        if -self.engage < e["back"] < self.engage and abs(e["side"]) < self.engage \
+                and -self.lag <= e["along"] <= s.lead + self.margin \
+                and e["rot"] < self.engage_rot \
+                and (e["progress"] > self.moved or self.touching(ctx)):
+            return "actuate"
+        if abs(e["back"]) < self.arrived and abs(e["side"]) < self.arrived \
+                and -self.arrived <= e["along"] <= s.lead + self.margin \
+                and e["rot"] < 0.5 * self.corridor_rot:
+            return "actuate"  # at the attached pose, not touching yet: lead on
+        if e["corridor"] < self.corridor and e["rot"] < self.corridor_rot:
+            return "approach"
+        return "pregrasp"
+
+    def act(self, ctx) -> np.ndarray:
+        self._ctx = ctx
+        s = self.strokes[0]
+        self.phase = self.classify(ctx)
+        if self.phase == "hold":
+            return self.action(np.zeros(6), self._hand(s.hand_release))
+        js = self.joint_state(ctx)
+        X = self.palm_pose(ctx)
+        if self.phase == "actuate":
+            tw, _, _ = self.twist_towards(X, self.lead_pose(s, js), s.v_actuate)
+            return self.action(tw, self._hand(s.hand_grasp))
+        if self.phase == "approach":
+            goal = self.target_pose(s, js, js.q)
+            tw, _, _ = self.twist_towards(X, goal, s.v_slow)
+            return self.action(tw, self._hand(s.hand_pre))
+        goal: RigidTransform = self.target_pose(s, js, js.q, np.asarray(s.pre_offset, float))
+        tw, _, _ = self.twist_towards(X, goal, s.v_fast)
+        return self.action(tw, self._hand(s.hand_pre))
+
+
+def make_feedback_oracle(view) -> FeedbackOracle:
+    """The state-feedback expert of an episode (``view``: ``DartEnv.privileged()``)."""
+    return FeedbackOracle(view.plant, view.robot, view.obj, view.task)
