@@ -88,6 +88,12 @@ class FeedbackOracle(Oracle):
                 "corridor": float(np.linalg.norm(e - u * seg)),
                 "progress": self.progress(js.q)}
 
+    def _rotation_path(self, e_r: np.ndarray) -> np.ndarray:
+        """The stroke oracle's choice of the long way round, made afresh at every step
+        (its memory of the chosen direction would be state outside the plant)."""
+        self._rot_dir = None
+        return super()._rotation_path(e_r)
+
     def touching(self, ctx) -> bool:
         """A finger or the palm touches the functional part."""
         summary = self.task.contact_summary(ctx)
