@@ -9,20 +9,23 @@ policy's (``results/bootstrap.md``, "What the runs say" 9). This expert answers 
 should the hand do here" from the palm's pose relative to the stroke's attached pose:
 
 * the part at the stroke's end progress: ``hold`` (zero twist, the release shape);
-* the palm *engaged* — the hand touching the part, the palm near the attached pose of
-  the part's current angle (lagging it along the anchor's arc, as it does while a lid
-  turns under the hook, or ahead of it by at most ``lead`` plus a margin): ``actuate``
-  (the lead pose, the grasp shape);
+* the palm *engaged* — the hand touching the part with the palm near the attached pose
+  of the part's current angle (lagging it along the anchor's arc, as it does while a
+  lid turns under the hook, or ahead of it by at most ``lead`` plus a margin), or the
+  palm at the attached pose: ``actuate`` (the lead pose, the grasp shape);
 * the palm in the approach corridor — within ``corridor`` of the segment from the
   pre-grasp pose to the attached pose, with the orientation nearly right: ``approach``
   (the attached pose, slow, the pre-grasp shape);
 * otherwise ``pregrasp`` (the pre-grasp pose, fast, the pre-grasp shape).
 
-A hook that slips leaves the palm ahead of the part's arc by more than ``lead``, which
-is no longer engaged: the expert goes back to the pre-grasp pose (the phase machine's
-stall-and-regrasp, without its timer). Only single-stroke families without a lift are
-supported (the lids, the turn handles, the dispenser's push); the bucket's two strokes
-and the drawer's own oracle raise ``ValueError``.
+A part that has moved but is off the hook (a slip, or a lid resting ajar) sends the
+palm back to the attached pose, or, from further away, to the pre-grasp pose: the
+phase machine's stall-and-regrasp, without its timer. Measured on this machine: it
+solves every seen instance of Box, Trashcan and Toilet and 10 of 11 of Laptop from a
+clean start (1 episode each), and 9/11 Box and 11/11 Trashcan instances after 20
+steps of uniform random actions (``tests/test_oracle_feedback.py`` checks a few).
+Built and measured for the lids; it accepts any family of one stroke without a lift.
+The bucket's two strokes raise ``ValueError`` (the drawer has its own oracle).
 """
 
 from __future__ import annotations
@@ -37,15 +40,17 @@ from dart_drake.oracle.geometry import rotation_vector
 class FeedbackOracle(Oracle):
     """See the module docstring. ``task``: the episode's task (its contact summary).
 
-    Engaged, in :meth:`errors`' frame: |``back``| and |``side``| below ``engage`` (m),
-    ``along`` in [−``lag``, ``lead`` + ``margin``] (the palm lags the attached pose while
-    a lid turns under the hook), ``rot`` below ``engage_rot`` (rad), and the hand
-    touching the part or the part moved (progress above ``moved``). Also engaged,
-    touching or not: |``back``|, |``side``| below ``arrived`` and ``along`` in
-    [−``arrived``, ``lead`` + ``margin``]. The approach corridor: ``corridor`` (m) from
-    the pre-grasp-to-attached segment and ``rot`` below ``corridor_rot``."""
+    *Near* the attached pose, in :meth:`errors`' frame: |``back``| and |``side``| below
+    ``engage`` (m), ``along`` in [−``lag``, ``lead`` + ``margin``] (the palm lags the
+    attached pose while a lid turns under the hook) and ``rot`` below ``engage_rot``
+    (rad). Then, in order: near and touching the part → ``actuate``; within
+    ``arrived`` (m) of the attached pose (``along`` up to half the lead), touching or
+    not → ``actuate``; near, not touching, the part moved (progress above ``moved``)
+    and ``along`` at most half the lead → ``approach`` (the part is off the hook); in
+    the corridor (``corridor`` m from the pre-grasp-to-attached segment, ``rot`` below
+    ``corridor_rot``) → ``approach``; else ``pregrasp``."""
 
-    def __init__(self, plant, robot, obj, task, engage: float = 0.05, engage_rot: float = 0.35,
+    def __init__(self, plant, robot, obj, task, engage: float = 0.05, engage_rot: float = 0.6,
                  lag: float = 0.25, corridor: float = 0.02, corridor_rot: float = 0.2,
                  margin: float = 0.02, arrived: float = 0.012, moved: float = 0.02,
                  **kwargs) -> None:
@@ -105,15 +110,17 @@ class FeedbackOracle(Oracle):
         e = self.errors(ctx)
         if e["progress"] >= s.end_progress:
             return "hold"
-        if -self.engage < e["back"] < self.engage and abs(e["side"]) < self.engage \
-                and -self.lag <= e["along"] <= s.lead + self.margin \
-                and e["rot"] < self.engage_rot \
-                and (e["progress"] > self.moved or self.touching(ctx)):
+        touching = self.touching(ctx)
+        near = -self.engage < e["back"] < self.engage and abs(e["side"]) < self.engage \
+            and -self.lag <= e["along"] <= s.lead + self.margin and e["rot"] < self.engage_rot
+        if touching and near:
             return "actuate"
         if abs(e["back"]) < self.arrived and abs(e["side"]) < self.arrived \
-                and -self.arrived <= e["along"] <= s.lead + self.margin \
+                and -self.arrived <= e["along"] <= 0.5 * s.lead \
                 and e["rot"] < 0.5 * self.corridor_rot:
             return "actuate"  # at the attached pose, not touching yet: lead on
+        if near and e["progress"] > self.moved and e["along"] <= 0.5 * s.lead:
+            return "approach"  # the part moved and is off the hook: back to its edge
         if e["corridor"] < self.corridor and e["rot"] < self.corridor_rot:
             return "approach"
         return "pregrasp"
