@@ -58,8 +58,12 @@ def test_feedback_action_is_a_function_of_the_state():
     assert len(phase) >= 10 and not all(phase), phase
 
 
-def test_feedback_expert_recovers_from_a_disturbed_start():
-    rng = np.random.default_rng(0)
+@pytest.mark.parametrize("instance_id, seed", [("trashcan/seen/000", 50),
+                                               ("trashcan/seen/001", 51)])
+def test_feedback_expert_recovers_from_a_disturbed_start(instance_id, seed):
+    """20 steps of uniform random actions, then the expert (a fresh phase readout of
+    the state it finds: nothing of the disturbance is remembered)."""
+    rng = np.random.default_rng(seed)
 
     def disturbed(view):
         expert = make_feedback_oracle(view)
@@ -67,13 +71,13 @@ def test_feedback_expert_recovers_from_a_disturbed_start():
 
         def act_after_noise(ctx):
             k[0] += 1
-            a = act(ctx)  # keeps the expert's phase readout current
-            return np.clip(rng.uniform(-1, 1, a.shape), -1, 1) if k[0] <= 40 else a
+            a = act(ctx)
+            return rng.uniform(-1.0, 1.0, a.shape) if k[0] <= 20 else a
 
         expert.act = act_after_noise
         return expert
 
-    result = run_episode("box/seen/001", 3, oracle_factory=disturbed)
+    result = run_episode(instance_id, seed, oracle_factory=disturbed)
     assert result.success, result
 
 

@@ -103,8 +103,19 @@ def test_collect_train_resume_evaluate(tmp_path):
                                                        _stored_specs(demos).items()},
                           26, 0.99, expect=demo_settings(config))
     assert len(both) == manifest["transitions"] + dm["transitions"] and len(bm["dagger"]) == 1
+    with pytest.raises(ValueError, match="labelled by the 'oracle' expert"):
+        load_demos(str(demos), {k: (v.shape[1:], v.dtype) for k, v in
+                                _stored_specs(demos).items()}, 26, 0.99,
+                   expect={**demo_settings(config), "expert": "feedback"})
     n_ok = manifest["transitions"] + (dm["transitions"] if rec["successes"] else 0)
     assert len(both.mc_rows) == n_ok  # a failed DAgger episode stays out of the MC targets
+    # the state-feedback expert acts and labels instead of the phase machine
+    fb = tmp_path / "feedback"
+    res = _collect(fb, "--expert", "feedback")
+    assert res.returncode == 0, res.stderr
+    fm = json.loads((fb / "manifest.json").read_text())
+    assert fm["expert"] == "feedback" and fm["shards"][0]["expert"] == "feedback"
+    assert manifest["expert"] == "oracle"
     bad = _collect(tmp_path / "x", "--policy", str(tmp_path / "missing.pt"))
     assert bad.returncode == 2 and "missing.pt" in bad.stderr
 
