@@ -7,8 +7,9 @@ both from ``scripts/evaluate.py`` (σ = 0, 20 episodes per instance, seen and un
 manifests and each DAgger round's BC record (``dagger_bc<r>_bootstrap.json``), and
 ``selection.json`` when the run chose between the two on validation seeds
 (``scripts/select_policy.py``), ``replays/filmstrip.json`` (``scripts/filmstrip.py``) and
-``dagger_chain/`` and ``bc_variants/`` when BC alone was also trained otherwise
-(``scripts/dagger_chain.sh``, ``scripts/bc_variants.sh``).
+``dagger_chain/``, ``bc_variants/``, ``feedback_chain/`` and ``no_time/`` when BC alone
+was also trained otherwise (``scripts/dagger_chain.sh``, ``scripts/bc_variants.sh``,
+``scripts/dagger_chain.sh`` with the state-feedback expert, the clock input zeroed).
 :func:`render_table` puts them beside the paper's DART row and the oracle's own rates
 (``results/oracle.json``); families without a run show "—".
 
@@ -239,7 +240,7 @@ def paired_table(train: Path) -> str:
     return "\n".join(rows)
 
 
-VARIANT_DIRS = ("dagger_chain", "bc_variants")
+VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time")
 
 
 def _in_loop(record: dict) -> str:
@@ -261,8 +262,10 @@ def _validation(selection: Path, name: str) -> str:
 
 
 def variants_table(train: Path) -> str:
-    """BC alone trained otherwise than in the run (``scripts/dagger_chain.sh`` writes
-    ``dagger_chain/``, ``scripts/bc_variants.sh`` ``bc_variants/``): for each BC there
+    """BC alone trained otherwise than in the run (``VARIANT_DIRS``:
+    ``scripts/dagger_chain.sh`` writes ``dagger_chain/`` and, with
+    ``configs/dart_bootstrap_feedback/``, ``feedback_chain/``; ``scripts/bc_variants.sh``
+    ``bc_variants/``; ``no_time/`` is BC with t/H zeroed): for each BC there
     (its record ``<name>_bootstrap.json`` and, if it was evaluated, ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's
     in-loop check (1 episode per instance), the evaluation, the same-seed successes
