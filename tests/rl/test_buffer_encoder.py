@@ -84,6 +84,21 @@ def test_ltl_encoder_runs_once_per_distinct_formula():
     assert torch.equal(zero.encode_ltl(tokens), torch.zeros(30, 32))
 
 
+def test_time_input_off_zeroes_only_the_clock():
+    rng = np.random.default_rng(4)
+    obs = env_obs(rng, 6)
+    on = ObservationEncoder(EncoderConfig(pointnet="off", vocab_size=40))
+    off = ObservationEncoder(EncoderConfig(pointnet="off", vocab_size=40, time_input=False))
+    off.load_state_dict(on.state_dict())
+    stored = on.compact(obs)
+    assert np.array_equal(off.compact(obs)["proprio"], stored["proprio"])  # rows keep t/H
+    batch = {k: torch.from_numpy(v) for k, v in stored.items()}
+    with torch.no_grad():
+        a, b = on(batch), off(batch)
+    assert torch.equal(a[:, :-1], b[:, :-1]) and torch.all(b[:, -1] == 0)
+    assert torch.equal(a[:, -1], batch["proprio"][:, -1])
+
+
 def test_next_observations_puts_the_final_obs_back():
     rng = np.random.default_rng(4)
     nxt = env_obs(rng, 3)

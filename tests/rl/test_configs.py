@@ -27,3 +27,23 @@ def test_config_trains_dart_with_its_reward_and_planner(path):
     assert config.planner == "affordance", f"{path}: no contact planner"
     assert config.env.split == "seen", f"{path}: trains on {config.env.split}"
     assert config.reason.strip(), f"{path}: no reason for its settings"
+
+
+def test_feedback_configs_differ_from_their_family_config_only_in_the_expert():
+    paths = sorted((ROOT / "configs" / "dart_bootstrap_feedback").glob("*.yaml"))
+    assert paths
+    for path in paths:
+        fb = load_train_config(filename=str(path))
+        base = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap" / path.name))
+        assert fb.bootstrap.demo_expert == "feedback" and base.bootstrap.demo_expert == "oracle"
+        assert fb.bootstrap.demos != base.bootstrap.demos  # demos of another expert
+        fb.bootstrap.demo_expert, fb.bootstrap.demos, fb.reason = (
+            base.bootstrap.demo_expert, base.bootstrap.demos, base.reason)
+        assert fb == base, path.name
+
+
+def test_bootstrap_demo_expert_is_checked():
+    from dart_drake.rl.config import BootstrapConfig
+
+    with pytest.raises(ValueError, match="demo_expert must be oracle or feedback, got 'phase'"):
+        BootstrapConfig(demo_expert="phase")
