@@ -11,8 +11,9 @@ from dart_drake.oracle.episode import make_episode_env, run_env_episode, run_epi
 from dart_drake.oracle.feedback import FeedbackOracle, make_feedback_oracle
 
 
-@pytest.mark.parametrize("instance_id, seed", [("box/seen/001", 3), ("toilet/seen/002", 5),
-                                               ("trashcan/seen/004", 7)])
+@pytest.mark.parametrize("instance_id, seed", [
+    ("box/seen/001", 3), pytest.param("toilet/seen/002", 5, marks=pytest.mark.slow),
+    pytest.param("trashcan/seen/004", 7, marks=pytest.mark.slow)])
 def test_feedback_expert_solves_a_lid(instance_id, seed):
     result = run_episode(instance_id, seed, oracle_factory=make_feedback_oracle)
     assert result.success, result
@@ -58,8 +59,8 @@ def test_feedback_action_is_a_function_of_the_state():
     assert len(phase) >= 10 and not all(phase), phase
 
 
-@pytest.mark.parametrize("instance_id, seed", [("trashcan/seen/000", 50),
-                                               ("trashcan/seen/001", 51)])
+@pytest.mark.parametrize("instance_id, seed", [
+    ("trashcan/seen/000", 50), pytest.param("trashcan/seen/001", 51, marks=pytest.mark.slow)])
 def test_feedback_expert_recovers_from_a_disturbed_start(instance_id, seed):
     """20 steps of uniform random actions, then the expert (a fresh phase readout of
     the state it finds: nothing of the disturbance is remembered)."""
