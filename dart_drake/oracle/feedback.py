@@ -20,7 +20,8 @@ should the hand do here" from the palm's pose relative to the stroke's attached 
 
 A part that has moved but is off the hook (a slip, or a lid resting ajar) sends the
 palm back to the attached pose, or, from further away, to the pre-grasp pose: the
-phase machine's stall-and-regrasp, without its timer. Measured on this machine: it
+phase machine's stall-and-regrasp, without its timer. Measured on this machine (an
+ad-hoc script, not committed): it
 solves every seen instance of Box, Trashcan, Toilet and Laptop from a clean start
 (1 episode each), and 9/11 Box and 11/11 Trashcan instances after 20
 steps of uniform random actions (``tests/test_oracle_feedback.py`` checks a few).
