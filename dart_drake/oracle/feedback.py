@@ -69,21 +69,29 @@ class FeedbackOracle(Oracle):
         self.corridor, self.corridor_rot, self.margin = corridor, corridor_rot, margin
         self.arrived, self.moved = arrived, moved
 
-    def errors(self, ctx) -> dict[str, float]:
+    def read(self, ctx) -> dict:
+        """The state the control step needs, read once: the part's joint state ``js``,
+        the palm pose ``X``, the attached pose ``T`` and the pre-grasp pose ``P`` of the
+        part's current angle."""
+        s = self.strokes[0]
+        js = self.joint_state(ctx)
+        return {"js": js, "X": self.palm_pose(ctx), "T": self.target_pose(s, js, js.q),
+                "P": self.target_pose(s, js, js.q, np.asarray(s.pre_offset, float))}
+
+    def errors(self, ctx, state: dict | None = None) -> dict[str, float]:
         """The palm's error from the attached pose of the part's current angle, in the
         frame (t: the anchor's direction of motion towards the goal; n: towards the
         pre-grasp pose, off t; b = t × n): ``along``, ``back``, ``side``, ``rot``
-        (rad), and ``corridor`` (distance from the pre-grasp-to-attached segment)."""
+        (rad), and ``corridor`` (distance from the pre-grasp-to-attached segment).
+        ``state``: :meth:`read`'s output for ``ctx`` (read here when omitted)."""
         s = self.strokes[0]
-        js = self.joint_state(ctx)
-        X = self.palm_pose(ctx)
-        T = self.target_pose(s, js, js.q)
+        state = self.read(ctx) if state is None else state
+        js, X, T = state["js"], state["X"], state["T"]
         e = X.translation() - T.translation()
         anchor = js.X_WF.multiply(self.anchor_F(s))
         t = self.direction(js.q) * np.cross(js.axis, anchor - js.origin)
         t /= max(np.linalg.norm(t), 1e-9)
-        P = self.target_pose(s, js, js.q, np.asarray(s.pre_offset, float)).translation()
-        seg = P - T.translation()
+        seg = state["P"].translation() - T.translation()
         n = seg - (seg @ t) * t
         n /= max(np.linalg.norm(n), 1e-9)
         u = float(np.clip(e @ seg / max(seg @ seg, 1e-12), 0.0, 1.0))
@@ -105,10 +113,10 @@ class FeedbackOracle(Oracle):
         summary = self.task.contact_summary(ctx)
         return bool(summary.fingers_on_functional) or summary.palm_on_functional
 
-    def classify(self, ctx) -> str:
-        """The phase the state implies (module docstring)."""
+    def classify(self, ctx, state: dict | None = None) -> str:
+        """The phase the state implies (module docstring); ``state`` as in :meth:`errors`."""
         s = self.strokes[0]
-        e = self.errors(ctx)
+        e = self.errors(ctx, state)
         if e["progress"] >= s.end_progress:
             return "hold"
         touching = self.touching(ctx)
@@ -129,19 +137,18 @@ class FeedbackOracle(Oracle):
     def act(self, ctx) -> np.ndarray:
         self._ctx = ctx
         s = self.strokes[0]
-        self.phase = self.classify(ctx)
+        state = self.read(ctx)
+        self.phase = self.classify(ctx, state)
         if self.phase == "hold":
             return self.action(np.zeros(6), self._hand(s.hand_release))
-        js = self.joint_state(ctx)
-        X = self.palm_pose(ctx)
+        js, X = state["js"], state["X"]
         if self.phase == "actuate":
             tw, _, _ = self.twist_towards(X, self.lead_pose(s, js), s.v_actuate)
             return self.action(tw, self._hand(s.hand_grasp))
         if self.phase == "approach":
-            goal = self.target_pose(s, js, js.q)
-            tw, _, _ = self.twist_towards(X, goal, s.v_slow)
+            tw, _, _ = self.twist_towards(X, state["T"], s.v_slow)
             return self.action(tw, self._hand(s.hand_pre))
-        goal: RigidTransform = self.target_pose(s, js, js.q, np.asarray(s.pre_offset, float))
+        goal: RigidTransform = state["P"]
         tw, _, _ = self.twist_towards(X, goal, s.v_fast)
         return self.action(tw, self._hand(s.hand_pre))
 

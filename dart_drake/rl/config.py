@@ -159,6 +159,8 @@ class DartConfig:
 
 
 CRITIC_WARM_STARTS = ("mc", "none")
+#: The experts that label demos: the phase-machine oracle and the state-feedback one.
+EXPERTS = ("oracle", "feedback")
 
 
 @dataclass
@@ -219,8 +221,8 @@ class BootstrapConfig:
         if self.enabled and not self.demos:
             raise ValueError("bootstrap.enabled needs bootstrap.demos (a collect_demos.py "
                              "output directory)")
-        if self.demo_expert not in ("oracle", "feedback"):
-            raise ValueError(f"bootstrap.demo_expert must be oracle or feedback, got "
+        if self.demo_expert not in EXPERTS:
+            raise ValueError(f"bootstrap.demo_expert must be one of {list(EXPERTS)}, got "
                              f"{self.demo_expert!r}")
         for d in self.dagger:
             if not isinstance(d, str) or not d:

@@ -43,6 +43,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from dart_drake.rl.config import EXPERTS
+
 MANIFEST_FORMAT = "dart_drake.demos/1"
 
 
@@ -112,8 +114,6 @@ def shard_name(instance_id: str) -> str:
     return instance_id.replace("/", "_")
 
 
-#: The experts that label demos: the phase-machine oracle and the state-feedback one.
-EXPERTS = ("oracle", "feedback")
 
 
 def expert_factory(expert: str):

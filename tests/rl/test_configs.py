@@ -45,5 +45,6 @@ def test_feedback_configs_differ_from_their_family_config_only_in_the_expert():
 def test_bootstrap_demo_expert_is_checked():
     from dart_drake.rl.config import BootstrapConfig
 
-    with pytest.raises(ValueError, match="demo_expert must be oracle or feedback, got 'phase'"):
+    msg = r"demo_expert must be one of \['oracle', 'feedback'\], got 'phase'"
+    with pytest.raises(ValueError, match=msg):
         BootstrapConfig(demo_expert="phase")
