@@ -36,6 +36,9 @@ the step and the sum of their positions in the robot base frame
 (``dart_drake.tasks.contacts``; the (M, 3) positions themselves: ``privileged`` tools or
 :meth:`DartEnv.functional_contacts`). Fixed shapes, so gymnasium's vector envs batch them;
 an episode's DGT for the contact planner is Σ sum / Σ count over its steps.
+``functional_contact_sum_B0`` (3,): the sum of the same contacts moved with the part back
+to its pose at the episode's first frame (``FunctionalContacts.points_on_part``), the
+DGT of ``PlannerConfig(dgt_frame="part")``.
 
 In-diagram policy (evaluation): ``DartEnv(..., policy_factory=f)`` builds every instance's
 diagram with the LeafSystem ``f()`` connected ``observations -> policy -> actions``
@@ -110,6 +113,7 @@ class DartEnv(gym.Env):
         self._meshcat = meshcat
         self._policy_factory = policy_factory
         self._needs_reset = True
+        self._X_WF0: dict = {}  # functional bodies' poses at the episode's first frame
         self._last_obs: dict | None = None
         self._episode: dict = {}
         n_cloud = config.num_points + config.num_imagined_points
@@ -205,6 +209,7 @@ class DartEnv(gym.Env):
         ed = self.diagram_for(instance_id)
         self.current = ed
         ed.reset_episode(X_WO, instruction, episode_seed)
+        self._X_WF0 = ed.functional_part_poses()
         if ed.policy is not None:
             ed.policy.set_episode_seed(ed.sub_context(ed.policy),
                                        int(options.get("policy_seed", episode_seed)))
@@ -324,6 +329,8 @@ class DartEnv(gym.Env):
                 "safety_last_step": bool(ed.output("safety_last_step")[0]),
                 "functional_contact_count": len(contacts),
                 "functional_contact_sum_B": contacts.sum(axis=0),
+                "functional_contact_sum_B0": ed.functional_contacts_on_part(
+                    self._X_WF0).sum(axis=0),
                 "step": step}
 
     def _episode_info(self) -> dict:

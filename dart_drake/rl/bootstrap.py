@@ -181,9 +181,13 @@ def _demo_set(path: str, shards: list[dict], specs: dict, act_dim: int, gamma: f
             cloud = (ObjectCloud(sh["ep.points"][e], sh["ep.part"][e], sh["ep.candidates"][e])
                      if sh["ep.has_cloud"][e] else None)
             success = bool(sh["ep.success"][e]) if "ep.success" in sh else True
+            touched = bool(sh["ep.contacts"][e])
             episodes.append({"instance": sh["instance"], "seed": int(sh["ep.seed"][e]),
                              "cloud": cloud, "success": success,
-                             "dgt": sh["ep.dgt"][e] if sh["ep.contacts"][e] else None})
+                             "dgt": sh["ep.dgt"][e] if touched else None,
+                             "dgt_part": sh["ep.dgt_part"][e] if touched and
+                             "ep.dgt_part" in sh else None,
+                             "has_dgt_part": "ep.dgt_part" in sh})
         offset += len(sh["ep.seed"])
     cat = {k: np.concatenate(v) for k, v in parts.items()}
     demos = DemoSet.from_arrays(
@@ -194,16 +198,32 @@ def _demo_set(path: str, shards: list[dict], specs: dict, act_dim: int, gamma: f
 
 
 # ---- phase 1: the contact planner ------------------------------------------------------
+def episode_dgt(ep: dict, frame: str) -> np.ndarray | None:
+    """A demo episode's DGT in ``frame`` (``PlannerConfig.dgt_frame``); None without
+    contacts. Demos stored before the part-frame DGT existed cannot give it."""
+    if frame == "world":
+        return ep["dgt"]
+    if not ep.get("has_dgt_part", False) or (
+            ep["dgt_part"] is not None and not np.all(np.isfinite(ep["dgt_part"]))):
+        raise ValueError(f"contact_planner.dgt_frame: part needs demos that store the "
+                         f"part-frame DGT (ep.dgt_part); {ep['instance']!r} seed "
+                         f"{ep['seed']} has none: collect the demos again")
+    return ep["dgt_part"]
+
+
 def pretrain_planner(planner: ContactPlanner, demos: DemoSet, rounds: int) -> dict:
     """Record the demo episodes as successes, run ``rounds`` planner updates, re-plan the
-    demos' o_MP (module docstring). Returns ``bootstrap/planner_...`` metrics."""
+    demos' o_MP (module docstring). The stored clouds' MPO candidates are re-marked by
+    the planner's own ``candidates`` rule, the DGT taken in its ``dgt_frame``. Returns
+    ``bootstrap/planner_...`` metrics."""
     n = 0
     for ep in demos.episodes:
         if not ep.get("success", True):
             continue  # a failed DAgger episode's contacts are no DGT
-        pts = np.zeros((0, 3)) if ep["dgt"] is None else np.asarray(ep["dgt"])[None]
-        planner.record_episode(ep["instance"], ep["cloud"], pts, True)
-        n += int(ep["cloud"] is not None and ep["dgt"] is not None)
+        dgt = episode_dgt(ep, planner.config.dgt_frame)
+        pts = np.zeros((0, 3)) if dgt is None else np.asarray(dgt)[None]
+        planner.record_episode(ep["instance"], planner.remark(ep["cloud"]), pts, True)
+        n += int(ep["cloud"] is not None and dgt is not None)
     out = {"bootstrap/planner_examples": float(n)}
     if n == 0 or rounds == 0:
         return out
@@ -224,7 +244,7 @@ def replan_demo_mpo(planner: ContactPlanner, demos: DemoSet) -> None:
     if "mpo" not in buf.specs:
         return
     for e, ep in enumerate(demos.episodes):
-        mpo = np.zeros(3) if ep["cloud"] is None else planner.mpo_of(ep["cloud"])
+        mpo = np.zeros(3) if ep["cloud"] is None else planner.mpo_of(planner.remark(ep["cloud"]))
         rows = demos.episode == e
         buf.obs["mpo"][rows] = mpo
         buf.next_obs["mpo"][rows] = mpo

@@ -83,6 +83,7 @@ class RecordingEnv(gym.Wrapper):
         self.first_info = info
         self.clipped = 0
         self.contact_sum, self.contact_count = np.zeros(3), 0
+        self.contact_sum_part = np.zeros(3)
         return obs, info
 
     def step(self, action):
@@ -105,6 +106,9 @@ class RecordingEnv(gym.Wrapper):
         n = int(info.get("functional_contact_count", 0))
         if n:
             self.contact_sum += np.asarray(info["functional_contact_sum_B"], float)
+            # NaN when the env gives no part-frame sum: that DGT is then unknown
+            self.contact_sum_part += np.asarray(
+                info.get("functional_contact_sum_B0", np.full(3, np.nan)), float)
             self.contact_count += n
         self.last_info = info
         return obs, reward, term, trunc, info
@@ -174,7 +178,8 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
     trans: dict[str, list] = {k: [] for k in ("obs", "next_obs", "actions", "labels",
                                               "rewards",
                                               "terminated", "truncated", "episode")}
-    eps: dict[str, list] = {k: [] for k in ("seed", "length", "return", "dgt", "contacts",
+    eps: dict[str, list] = {k: [] for k in ("seed", "length", "return", "dgt", "dgt_part",
+                                            "contacts",
                                             "has_cloud", "points", "part", "candidates",
                                             "mpo", "instruction", "success")}
     failed, clipped, wall = [], 0, time.perf_counter()
@@ -213,6 +218,7 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
             eps["return"].append(float(np.sum(env.rewards)))
             eps["contacts"].append(env.contact_count)
             eps["dgt"].append(env.contact_sum / max(env.contact_count, 1))
+            eps["dgt_part"].append(env.contact_sum_part / max(env.contact_count, 1))
             eps["mpo"].append(np.asarray(env.obs[0].get("mpo", np.zeros(3)), np.float32))
             eps["instruction"].append(str(env.first_info.get("instruction", "")))
             eps["success"].append(success)

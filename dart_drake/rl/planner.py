@@ -55,6 +55,11 @@ STATE_FORMAT = "dart_drake.planner/1"
 FUNCTIONAL, OBJECT = 0, 1
 CANDIDATES = ("functional", "object")
 CP_LOSSES = ("expected", "soft_mpo")
+#: DGT frames: ``world`` the contacts where they were (the paper's DGT^i(s_eff)); ``part``
+#: moved with the part back to its first-frame pose (dart_drake.tasks.contacts)
+DGT_FRAMES = ("world", "part")
+#: the step-info key of each frame's contact sum (DartEnv)
+DGT_SUM_KEYS = {"world": "functional_contact_sum_B", "part": "functional_contact_sum_B0"}
 #: PointNet++ backbones of the ActionabilityNet: ``ssg`` the default of
 #: dart_drake.nn.pointnet2; ``ssg_small`` half the centres and widths (tests, CPU).
 BACKBONES: dict[str, dict] = {
@@ -78,6 +83,7 @@ class PlannerConfig:
     and reached the same top-K error on held-out clouds (1.39 vs 1.36 cm).
     ``temperature`` 0.1 (on logits) and ``cp_loss="soft_mpo"``: the fastest of
     {soft_mpo, expected} x {1.0, 0.1} there (1.8 cm after 20 steps).
+    ``dgt_frame``: ``world`` (the paper's DGT, the default) or ``part`` (``DGT_FRAMES``).
     """
 
     top_k: int = 10
@@ -87,6 +93,7 @@ class PlannerConfig:
     segmenter: str = "default"
     part_flag: bool = True
     candidates: str = "functional"
+    dgt_frame: str = "world"
     window: int = 20
     min_episodes: int = 10
     threshold: float = 0.3
@@ -126,6 +133,9 @@ class PlannerConfig:
         if self.candidates not in CANDIDATES:
             raise ValueError(f"PlannerConfig.candidates must be one of {list(CANDIDATES)}, "
                              f"got {self.candidates!r}")
+        if self.dgt_frame not in DGT_FRAMES:
+            raise ValueError(f"PlannerConfig.dgt_frame must be one of {list(DGT_FRAMES)}, "
+                             f"got {self.dgt_frame!r}")
         if self.cp_loss not in CP_LOSSES:
             raise ValueError(f"PlannerConfig.cp_loss must be one of {list(CP_LOSSES)}, "
                              f"got {self.cp_loss!r}")
@@ -218,10 +228,19 @@ class ContactPlanner:
         pts, part = xyz[keep], cls[keep] == FUNCTIONAL
         idx = _resample(len(pts), self.config.num_points, pts)
         pts, part = np.ascontiguousarray(pts[idx]), part[idx]
+        return ObjectCloud(pts, part, self.candidates_of(part))
+
+    def candidates_of(self, part: np.ndarray) -> np.ndarray:
+        """The MPO's support among an object cloud's points (``candidates``)."""
         cand = part.copy() if self.config.candidates == "functional" else np.ones_like(part)
-        if int(cand.sum()) < self.config.top_k:
-            cand = np.ones_like(part)
-        return ObjectCloud(pts, part, cand)
+        return np.ones_like(part) if int(cand.sum()) < self.config.top_k else cand
+
+    def remark(self, cloud: ObjectCloud | None) -> ObjectCloud | None:
+        """``cloud`` with its candidates marked by this planner's ``candidates`` rule (a
+        stored cloud may come from a planner with the other rule)."""
+        if cloud is None:
+            return None
+        return ObjectCloud(cloud.points, cloud.part, self.candidates_of(cloud.part))
 
     def _tensors(self, clouds: list[ObjectCloud]):
         xyz = torch.as_tensor(np.stack([c.points for c in clouds]), device=self.device)

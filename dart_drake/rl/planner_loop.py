@@ -9,9 +9,11 @@ vector env with gymnasium's same-step autoreset:
   plans from) and notes the instance;
 * at every step it adds the step info's ``functional_contact_count`` and
   ``functional_contact_sum_B`` (``DartEnv``: the end-effector's contacts on the
-  functional part, robot base frame); for an env that ended its episode this step they
-  come from ``final_info`` (the ended episode's last step), the first observation and
-  instance of the next episode from the step itself;
+  functional part, robot base frame; ``functional_contact_sum_B0`` with the planner's
+  ``dgt_frame="part"``: the contacts moved with the part to its first-frame pose); for
+  an env that ended its episode this step they come from ``final_info`` (the ended
+  episode's last step), the first observation and instance of the next episode from
+  the step itself;
 * when an episode ends it calls ``ContactPlanner.record_episode`` with the episode's
   DGT (Σ sum / Σ count, passed as one point: the planner's DGT is the mean of the points
   it gets) and the success, then :meth:`maybe_update` runs ``ContactPlanner.maybe_update``
@@ -32,7 +34,7 @@ from collections.abc import Callable
 import numpy as np
 
 from dart_drake.rl.buffer import _info_row, final_infos
-from dart_drake.rl.planner import ContactPlanner, ObjectCloud
+from dart_drake.rl.planner import DGT_SUM_KEYS, ContactPlanner, ObjectCloud
 
 
 class PlannerTracker:
@@ -80,7 +82,8 @@ class PlannerTracker:
             return
         n = int(info.get("functional_contact_count", 0))
         if n:
-            self._sum[i] += np.asarray(info["functional_contact_sum_B"], float).reshape(3)
+            key = DGT_SUM_KEYS[self.planner.config.dgt_frame]
+            self._sum[i] += np.asarray(info[key], float).reshape(3)
             self._count[i] += n
 
     def observe(self, obs: dict, infos: dict, done: np.ndarray) -> int:

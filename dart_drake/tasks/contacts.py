@@ -20,6 +20,12 @@ otherwise.
 
 :func:`dgt_point` reduces an episode's recorded positions to the single target point of
 the CP loss (their mean).
+
+:meth:`FunctionalContacts.points_on_part` gives the same contacts moved with the part
+back to its pose at the episode's first frame: points on the part as the planner's
+first-frame cloud shows it. A lid's contacts sweep an arc as it opens, so the mean of
+the positions as they were lies off that cloud (4–8 cm on Box, Laptop and Toilet;
+results/bootstrap.md), where a top-K mean of cloud points cannot reach.
 """
 
 from __future__ import annotations
@@ -65,30 +71,62 @@ class FunctionalContacts:
         return ((a in self._effector and b in self._functional)
                 or (b in self._effector and a in self._functional))
 
-    def points_W(self, plant_context, contact_results: ContactResults | None = None
-                 ) -> np.ndarray:
-        """(M, 3) contact positions in world."""
+    def _points_and_parts_W(self, plant_context, contact_results: ContactResults | None
+                            ) -> tuple[np.ndarray, list]:
+        """(M, 3) contact positions in world and the functional body of each."""
         if contact_results is None:
             contact_results = self.plant.get_contact_results_output_port().Eval(plant_context)
         out: list[np.ndarray] = []
+        parts: list = []
         for i in range(contact_results.num_point_pair_contacts()):
             info = contact_results.point_pair_contact_info(i)
-            if self._is_pair(info.bodyA_index(), info.bodyB_index()):
+            a, b = info.bodyA_index(), info.bodyB_index()
+            if self._is_pair(a, b):
                 out.append(np.asarray(info.contact_point(), float))
+                parts.append(a if a in self._functional else b)
         for i in range(contact_results.num_hydroelastic_contacts()):
             surface = contact_results.hydroelastic_contact_info(i).contact_surface()
-            if self._is_pair(self._body_of_geometry.get(surface.id_M()),
-                             self._body_of_geometry.get(surface.id_N())):
+            a = self._body_of_geometry.get(surface.id_M())
+            b = self._body_of_geometry.get(surface.id_N())
+            if self._is_pair(a, b):
                 out.append(np.asarray(surface.centroid(), float))
-        return np.array(out, float).reshape(-1, 3)
+                parts.append(a if a in self._functional else b)
+        return np.array(out, float).reshape(-1, 3), parts
+
+    def points_W(self, plant_context, contact_results: ContactResults | None = None
+                 ) -> np.ndarray:
+        """(M, 3) contact positions in world."""
+        return self._points_and_parts_W(plant_context, contact_results)[0]
+
+    def part_poses(self, plant_context) -> dict:
+        """Pose in world of every functional body (body index -> RigidTransform): what
+        :meth:`points_on_part` takes, read at an episode's first frame."""
+        return {i: self.plant.EvalBodyPoseInWorld(plant_context, self.plant.get_body(i))
+                for i in self._functional}
+
+    def points_on_part(self, plant_context, X_WF0: dict,
+                       contact_results: ContactResults | None = None) -> np.ndarray:
+        """(M, 3) contact positions moved with their functional body to its pose
+        ``X_WF0`` (:meth:`part_poses` of the first frame): where on the part, as it was
+        then, the hand touches it now. Robot base frame (world without ``X_WBase``)."""
+        p_W, parts = self._points_and_parts_W(plant_context, contact_results)
+        if len(p_W) == 0:
+            return p_W
+        out = np.empty_like(p_W)
+        for k, (p, i) in enumerate(zip(p_W, parts, strict=True)):
+            X_WF = self.plant.EvalBodyPoseInWorld(plant_context, self.plant.get_body(i))
+            out[k] = X_WF0[i].multiply(X_WF.inverse().multiply(p))
+        return self._to_base(out)
+
+    def _to_base(self, p_W: np.ndarray) -> np.ndarray:
+        if self._X_BaseW is None or len(p_W) == 0:
+            return p_W
+        return (self._X_BaseW.rotation().matrix() @ p_W.T).T + self._X_BaseW.translation()
 
     def points(self, plant_context, contact_results: ContactResults | None = None
                ) -> np.ndarray:
         """(M, 3) contact positions in the robot base frame (world without ``X_WBase``)."""
-        p_W = self.points_W(plant_context, contact_results)
-        if self._X_BaseW is None or len(p_W) == 0:
-            return p_W
-        return (self._X_BaseW.rotation().matrix() @ p_W.T).T + self._X_BaseW.translation()
+        return self._to_base(self.points_W(plant_context, contact_results))
 
 
 def hand_finger_body_indices(task) -> list:

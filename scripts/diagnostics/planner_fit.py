@@ -1,0 +1,111 @@
+"""How well the contact planner's MPO fits the demos' DGT, on held-out demo episodes.
+
+The bootstrap pretrains the affordance planner with ``bootstrap.planner_rounds`` ×
+``contact_planner.steps`` Adam steps on the demos (DGT: the mean contact position of the
+end-effector on the functional part; sr = 1) and the policy sees its MPO as o_MP. This
+trains a fresh planner of ``--config`` on 75 % of each instance's demo episodes and
+prints JSON lines: the mean distance (m) of the top-K MPO to the DGT on the training and
+the held-out episodes after each of ``--report`` rounds, and the wall time.
+
+  python scripts/diagnostics/planner_fit.py --config configs/dart_bootstrap/box.yaml \
+      --demos runs/demos/box --report 10 25 50 100
+
+Needs a demo set, so it has no ``--test``; tests/test_diagnostics_scripts.py runs
+``--help``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import replace
+
+import numpy as np
+import torch
+
+from dart_drake.rl.bootstrap import episode_dgt, load_demos
+from dart_drake.rl.config import load_train_config
+from dart_drake.rl.loop import build_agent
+from dart_drake.rl.planner import CANDIDATES, DGT_FRAMES, ContactPlanner
+
+
+def split_episodes(episodes: list[dict], frame: str, held_share: float = 0.25
+                   ) -> tuple[list[dict], list[dict]]:
+    """Per instance, the last ``held_share`` of its episodes (with a cloud and a DGT in
+    ``frame``, kept as ``ep["target"]``) are held out."""
+    by_inst: dict[str, list[dict]] = {}
+    for ep in episodes:
+        dgt = episode_dgt(ep, frame)
+        if ep.get("success", True) and ep["cloud"] is not None and dgt is not None:
+            by_inst.setdefault(ep["instance"], []).append({**ep, "target": np.asarray(dgt)})
+    train, held = [], []
+    for eps in by_inst.values():
+        k = max(1, int(round(held_share * len(eps))))
+        train += eps[:-k]
+        held += eps[-k:]
+    return train, held
+
+
+def mean_error(planner: ContactPlanner, episodes: list[dict]) -> float:
+    return float(np.mean([np.linalg.norm(planner.mpo_of(ep["cloud"]) - ep["target"])
+                          for ep in episodes]))
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--config", default="configs/dart_bootstrap/box.yaml",
+                   help="the TrainConfig whose contact_planner settings are trained")
+    p.add_argument("--demos", default="runs/demos/box", help="collect_demos.py output")
+    p.add_argument("--report", type=int, nargs="+", default=[10, 25, 50, 100],
+                   help="planner rounds (ContactPlanner.update calls) after which to "
+                        "report; the bootstrap's default is 10")
+    p.add_argument("--candidates", choices=CANDIDATES, default=None,
+                   help="override contact_planner.candidates (where the top-K MPO may "
+                        "come from; the demos' stored clouds are re-marked to match)")
+    p.add_argument("--dgt-frame", choices=DGT_FRAMES, default=None,
+                   help="override contact_planner.dgt_frame (world: the contacts where "
+                        "they were; part: moved with the part to its first-frame pose)")
+    p.add_argument("--max-examples", type=int, default=None,
+                   help="override contact_planner.max_examples (examples kept per "
+                        "instance; default: the config's)")
+    args = p.parse_args()
+    if sorted(args.report) != args.report or args.report[0] < 1:
+        p.error(f"--report must be increasing positive round counts, got {args.report}")
+    torch.set_num_threads(1)
+    config = load_train_config(filename=args.config)
+    env = config.env
+    specs = build_agent(config).encoder.stored_specs(
+        env.ltl_max_len, env.num_points + 15 * env.points_per_finger_link)
+    demos, _ = load_demos(args.demos, specs, 26, config.dart.gamma)
+    pc = config.contact_planner
+    if args.dgt_frame is not None:
+        pc = replace(pc, dgt_frame=args.dgt_frame)
+    train, held = split_episodes(demos.episodes, pc.dgt_frame)
+    if args.max_examples is not None:
+        pc = replace(pc, max_examples=args.max_examples)
+    if args.candidates is not None:
+        pc = replace(pc, candidates=args.candidates)
+    planner = ContactPlanner(pc)
+    for ep in train + held:
+        ep["cloud"] = planner.remark(ep["cloud"])
+    for ep in train:
+        planner.record_episode(ep["instance"], ep["cloud"], ep["target"][None], True)
+    start, done = time.time(), 0
+    row = {"config": args.config, "demos": args.demos, "train_episodes": len(train),
+           "heldout_episodes": len(held), "steps_per_round": pc.steps,
+           "max_examples": pc.max_examples, "candidates": pc.candidates,
+           "dgt_frame": pc.dgt_frame}
+    print(json.dumps({**row, "rounds": 0, "train_error": mean_error(planner, train),
+                      "heldout_error": mean_error(planner, held), "wall_s": 0.0}), flush=True)
+    for r in args.report:
+        for _ in range(r - done):
+            planner.update()
+        done = r
+        print(json.dumps({**row, "rounds": r, "train_error": mean_error(planner, train),
+                          "heldout_error": mean_error(planner, held),
+                          "wall_s": round(time.time() - start, 1)}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
