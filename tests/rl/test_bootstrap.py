@@ -175,3 +175,18 @@ def test_every_family_has_a_bootstrap_config_with_its_budget():
         assert c.env.family == fam and b.enabled and b.demos == f"runs/demos/{fam}"
         assert b.bc_updates > 0 and b.critic_updates > 0 and c.env_steps > 0
         assert b.demo_episodes_per_instance > 0 and "min" in c.reason
+
+
+def test_part_frame_dgt_needs_demos_that_store_it():
+    from dart_drake.rl.bootstrap import episode_dgt
+
+    ep = {"instance": "box/seen/000", "seed": 3, "dgt": np.ones(3), "dgt_part": None,
+          "has_dgt_part": False}
+    np.testing.assert_array_equal(episode_dgt(ep, "world"), np.ones(3))
+    with pytest.raises(ValueError, match="'box/seen/000' seed 3 has none"):
+        episode_dgt(ep, "part")
+    ep.update(has_dgt_part=True, dgt_part=np.full(3, np.nan))  # the env gave no part sum
+    with pytest.raises(ValueError, match="ep.dgt_part"):
+        episode_dgt(ep, "part")
+    ep["dgt_part"] = np.zeros(3)
+    np.testing.assert_array_equal(episode_dgt(ep, "part"), np.zeros(3))

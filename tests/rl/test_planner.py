@@ -164,11 +164,26 @@ def test_state_dict_round_trip_gives_the_same_mpo_and_next_update():
 @pytest.mark.parametrize("field, value", [
     ("top_k", 0), ("top_k", 300), ("num_points", -5), ("window", 2.5), ("threshold", 1.5),
     ("lr", 0.0), ("temperature", float("nan")), ("candidates", "handle"),
-    ("min_points", 3), ("device", "tpu"), ("steps", True)])
+    ("min_points", 3), ("device", "tpu"), ("steps", True), ("dgt_frame", "lid")])
 def test_bad_config_values_raise_naming_the_value(field, value):
     with pytest.raises(ValueError, match=field) as err:
         PlannerConfig(**{field: value})
     assert repr(value) in str(err.value)
+
+
+def test_remark_applies_the_planners_candidates_rule_to_a_stored_cloud():
+    from dart_drake.rl.planner import ObjectCloud
+
+    part = np.zeros(128, bool)
+    part[:20] = True
+    cloud = ObjectCloud(np.zeros((128, 3), np.float32), part, part.copy())
+    assert ContactPlanner(small_config(candidates="object")).remark(cloud).candidates.all()
+    np.testing.assert_array_equal(ContactPlanner(small_config()).remark(cloud).candidates,
+                                  part)
+    few = part & (np.arange(128) < 4)  # fewer functional points than top_k: all points
+    assert ContactPlanner(small_config()).remark(
+        ObjectCloud(cloud.points, few, few)).candidates.all()
+    assert ContactPlanner(small_config()).remark(None) is None
 
 
 def test_config_loads_from_yaml():
@@ -297,6 +312,7 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
     per_step: list[np.ndarray] = []
     agree: list[bool] = []
     gaps: list[float] = []
+    part_sum: list[np.ndarray] = []
 
     def first_frame(obs, info):  # the env's MPO hook sees the reset observation
         if "step" not in info:
@@ -324,6 +340,7 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
         np.testing.assert_allclose(info["functional_contact_sum_B"], pts.sum(axis=0),
                                    atol=1e-12)
         np.testing.assert_array_equal(env.unwrapped.functional_contacts(), pts)
+        part_sum.append(np.asarray(info["functional_contact_sum_B0"], float))
         per_step.append(pts)
         gaps.extend(distance_to_functional(env, pts))
 
@@ -343,6 +360,13 @@ def test_oracle_episode_records_hand_contacts_on_the_functional_part(laptop_env)
     allpts = np.concatenate(per_step)
     dgt = dgt_point(per_step)
     np.testing.assert_allclose(dgt, allpts.mean(0))
+    # the part-frame DGT (the contacts moved with the screen back to its first-frame
+    # pose) lies on the screen as the first frame's camera saw it; the world-frame one,
+    # the mean over the opening arc, need not
+    cam = state["first_obs"]["point_cloud"][: laptop_env.config.num_points]
+    screen = cam[cam[:, 3] == 0, :3]
+    dgt_part = np.sum(part_sum, axis=0) / len(allpts)
+    assert np.linalg.norm(screen - dgt_part, axis=1).min() < 0.02
     planner = ContactPlanner(PlannerConfig(use_gt_labels=True))
     cloud = planner.object_cloud_from_observation(state["first_obs"],
                                                   laptop_env.config.num_points)

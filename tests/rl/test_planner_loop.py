@@ -58,3 +58,21 @@ def test_planner_tracker_joins_contacts_over_autoresets_and_pushes_new_weights()
     other = PlannerTracker(ContactPlanner(small_config(steps=2)), 2, 512)
     other.load_state_dict(state)
     assert other.episodes == 2 and other.planner.num_updates == 1
+
+
+def test_planner_tracker_takes_the_part_frame_sum_with_dgt_frame_part():
+    rng = np.random.default_rng(4)
+    planner = ContactPlanner(small_config(steps=2, dgt_frame="part"))
+    tracker = PlannerTracker(planner, 1, 512)
+    xyz, labels = plate_cloud(np.zeros(3), rng)
+    cloud = np.concatenate([np.column_stack([xyz, labels]), np.zeros((120, 4))])
+    obs = {"point_cloud": cloud[None].astype(np.float32)}
+    ids = {"instance_id": np.array(["a"], object), "_instance_id": np.array([True])}
+    tracker.start(obs, ids)
+    world, part = np.array([0.1, 0.0, 0.5]), np.array([0.1, 0.0, 0.02])
+    final = {"functional_contact_count": np.array([1]), "functional_contact_sum_B": world[None],
+             "functional_contact_sum_B0": part[None], "is_success": np.array([True]),
+             "_is_success": np.array([True]), **ids}
+    tracker.observe(obs, {**ids, "final_info": final, "_final_info": np.array([True])},
+                    np.array([True]))
+    np.testing.assert_allclose(planner._examples["a"][0][1], part)

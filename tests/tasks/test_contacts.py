@@ -79,3 +79,31 @@ def test_functional_contacts_of_point_and_hydroelastic_contacts(model):
     with pytest.raises(ValueError, match="'wrist'"):
         FunctionalContacts(task, bodies="wrist")
 
+
+
+@pytest.mark.parametrize("model", ["point", "hydroelastic"])
+def test_points_on_part_moves_contacts_with_the_part_to_its_first_frame_pose(model):
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    from dart_drake.tasks.contacts import FunctionalContacts
+
+    task, ctx, bodies = _contact_scene(model)
+    fc = FunctionalContacts(task)
+    now = fc.points(ctx)
+    # at the first frame the part is where it was: the points are the contacts themselves
+    np.testing.assert_allclose(fc.points_on_part(ctx, fc.part_poses(ctx)), now, atol=1e-12)
+    # the lid "was" turned 90 deg about z and raised 0.3 m: the contact, 3 cm along x and
+    # -2 cm along y of the lid's centre now, sat 3 cm along y and +2 cm along x then
+    lid = bodies["lid"].index()
+    X_WF0 = {lid: RigidTransform(RollPitchYaw(0.0, 0.0, np.pi / 2), [0.0, 0.0, 0.29])}
+    moved = fc.points_on_part(ctx, X_WF0)
+    rel = now[0] - np.array([0.0, 0.0, -0.01])  # the contact in the lid's frame
+    np.testing.assert_allclose(moved[0], [-rel[1], rel[0], 0.29 + rel[2]], atol=1e-9)
+    # in the base frame, like points()
+    X_WB = RigidTransform(RollPitchYaw(0.1, 0.2, 0.3), [0.4, -0.5, 0.6])
+    np.testing.assert_allclose(
+        X_WB.multiply(FunctionalContacts(task, X_WB).points_on_part(ctx, X_WF0).T).T,
+        moved, atol=1e-12)
+    # no contact, no point
+    task.plant.SetFreeBodyPose(ctx, bodies["palm"], RigidTransform([0.03, -0.02, 0.5]))
+    assert fc.points_on_part(ctx, X_WF0).shape == (0, 3)
