@@ -5,7 +5,9 @@ The bootstrap pretrains the affordance planner with ``bootstrap.planner_rounds``
 end-effector on the functional part; sr = 1) and the policy sees its MPO as o_MP. This
 trains a fresh planner of ``--config`` on 75 % of each instance's demo episodes and
 prints JSON lines: the mean distance (m) of the top-K MPO to the DGT on the training and
-the held-out episodes after each of ``--report`` rounds, and the wall time.
+the held-out episodes after each of ``--report`` rounds, and the wall time; every line
+also gives the median distance of the DGT to its first-frame object cloud (a floor for
+a top-K mean of cloud points).
 
   python scripts/diagnostics/planner_fit.py --config configs/dart_bootstrap/box.yaml \
       --demos runs/demos/box --report 10 25 50 100
@@ -47,6 +49,12 @@ def split_episodes(episodes: list[dict], frame: str, held_share: float = 0.25
     return train, held
 
 
+def off_cloud(episodes: list[dict]) -> float:
+    """Median distance (m) of the DGT to the nearest point of its first-frame cloud."""
+    return float(np.median([np.linalg.norm(ep["cloud"].points - ep["target"], axis=1).min()
+                            for ep in episodes]))
+
+
 def mean_error(planner: ContactPlanner, episodes: list[dict]) -> float:
     return float(np.mean([np.linalg.norm(planner.mpo_of(ep["cloud"]) - ep["target"])
                           for ep in episodes]))
@@ -57,9 +65,10 @@ def main() -> None:
     p.add_argument("--config", default="configs/dart_bootstrap/box.yaml",
                    help="the TrainConfig whose contact_planner settings are trained")
     p.add_argument("--demos", default="runs/demos/box", help="collect_demos.py output")
-    p.add_argument("--report", type=int, nargs="+", default=[10, 25, 50, 100],
+    p.add_argument("--report", type=int, nargs="*", default=[10, 25, 50, 100],
                    help="planner rounds (ContactPlanner.update calls) after which to "
-                        "report; the bootstrap's default is 10")
+                        "report; the bootstrap's default is 10 (none: the untrained row "
+                        "alone)")
     p.add_argument("--candidates", choices=CANDIDATES, default=None,
                    help="override contact_planner.candidates (where the top-K MPO may "
                         "come from; the demos' stored clouds are re-marked to match)")
@@ -70,7 +79,7 @@ def main() -> None:
                    help="override contact_planner.max_examples (examples kept per "
                         "instance; default: the config's)")
     args = p.parse_args()
-    if sorted(args.report) != args.report or args.report[0] < 1:
+    if sorted(args.report) != args.report or any(r < 1 for r in args.report):
         p.error(f"--report must be increasing positive round counts, got {args.report}")
     torch.set_num_threads(1)
     config = load_train_config(filename=args.config)
@@ -95,7 +104,7 @@ def main() -> None:
     row = {"config": args.config, "demos": args.demos, "train_episodes": len(train),
            "heldout_episodes": len(held), "steps_per_round": pc.steps,
            "max_examples": pc.max_examples, "candidates": pc.candidates,
-           "dgt_frame": pc.dgt_frame}
+           "dgt_frame": pc.dgt_frame, "dgt_to_cloud_median": off_cloud(train + held)}
     print(json.dumps({**row, "rounds": 0, "train_error": mean_error(planner, train),
                       "heldout_error": mean_error(planner, held), "wall_s": 0.0}), flush=True)
     for r in args.report:

@@ -42,6 +42,19 @@ def test_feedback_configs_differ_from_their_family_config_only_in_the_expert():
         assert fb == base, path.name
 
 
+def test_mpo_configs_differ_from_their_family_config_only_in_the_dgt_and_candidates():
+    paths = sorted((ROOT / "configs" / "dart_bootstrap_mpo").glob("*.yaml"))
+    assert paths
+    for path in paths:
+        mpo = load_train_config(filename=str(path))
+        base = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap" / path.name))
+        assert mpo.contact_planner.dgt_frame == "part"
+        assert mpo.contact_planner.candidates == "object"
+        assert mpo.bootstrap.demos != base.bootstrap.demos  # they store the part-frame DGT
+        mpo.contact_planner, mpo.bootstrap.demos = base.contact_planner, base.bootstrap.demos
+        assert mpo == base, path.name
+
+
 def test_bootstrap_demo_expert_is_checked():
     from dart_drake.rl.config import BootstrapConfig
 
