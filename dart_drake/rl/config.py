@@ -33,6 +33,9 @@ class EncoderConfig:
         zeroes it in the encoder (stored rows keep it), so that a cloned policy cannot key
         its phase changes on the clock instead of on the state (docs/rl.md).
       use_mpo: include o_MP (3) in ǒ.
+      part_feature: append the part-centred feature (8; dart_drake/rl/part_feature.py):
+        the object points the segmentation checkpoint's head labels, relative to the
+        palm. Needs a segmentation checkpoint, frozen.
       seed: initialisation seed of the trainable parts.
     """
 
@@ -51,6 +54,7 @@ class EncoderConfig:
     proprio_dim: int = 46
     time_input: bool = True
     use_mpo: bool = True
+    part_feature: bool = False
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -71,6 +75,10 @@ class EncoderConfig:
                              f"takes xyz only), got pointnet={self.pointnet!r}")
         if self.finetune_pointnet and pn == "off":
             raise ValueError("finetune_pointnet needs a PointNet, got pointnet: off")
+        if self.part_feature and (pn in ("off", "none") or self.finetune_pointnet):
+            raise ValueError("part_feature needs a frozen segmentation checkpoint, got "
+                             f"pointnet={self.pointnet!r}, finetune_pointnet="
+                             f"{self.finetune_pointnet}")
 
     @property
     def has_pointnet(self) -> bool:

@@ -20,6 +20,10 @@ the actor's and the critic's gradients. It runs once per *distinct* token row of
 (the progression closure of an instruction set is small) and is scattered back.
 ``ltl="zero"`` replaces φ_θ by zeros of the same size (the "LTL input zeroed" control).
 
+``part_feature`` adds ``part`` float32 (B, 8) to the stored form and to the end of ǒ: the
+points the segmentation checkpoint's head labels functional or object, relative to the palm
+(:mod:`dart_drake.rl.part_feature`); one PointNet pass gives the feature and the labels.
+
 Departure from DexArt (which fine-tunes its PointNet during RL): the default is the
 frozen pretrained PointNet, because fine-tuning costs ~0.9 s per batch-256 update on this
 CPU (issue 13); ``finetune_pointnet: true`` is a working switch.
@@ -33,9 +37,15 @@ import numpy as np
 import torch
 from torch import nn
 
-from dart_drake.nn.checkpoint import load_pretrained_encoder
+from dart_drake.nn.checkpoint import load_pretrained_encoder, read_checkpoint
 from dart_drake.nn.ltl_seq import TransformerLtlConfig, TransformerLtlEncoder
 from dart_drake.rl.config import DEFAULT_POINTNET, LTL_MODES, EncoderConfig
+from dart_drake.rl.part_feature import (
+    PART_FEATURE_DIM,
+    load_segmentation_head,
+    part_features,
+    predicted_classes,
+)
 
 __all__ = ["DEFAULT_POINTNET", "LTL_MODES", "EncoderConfig", "ObservationEncoder", "to_tensors"]
 
@@ -62,8 +72,14 @@ class ObservationEncoder(nn.Module):
                 num_layers=c.ltl_layers, dim_feedforward=c.ltl_ff, out_dim=c.ltl_out))
         if c.ltl == "zero":
             self.ltl.requires_grad_(False)
+        self.seg_head = None
+        if c.part_feature:
+            self.seg_head = load_segmentation_head(read_checkpoint(resolve_checkpoint(
+                c.pointnet)))
         self.pn_dim = 256 if self.pointnet is not None else 0
-        self.obs_dim = self.pn_dim + c.ltl_out + (3 if c.use_mpo else 0) + c.proprio_dim
+        self.part_dim = PART_FEATURE_DIM if c.part_feature else 0
+        self.obs_dim = (self.pn_dim + c.ltl_out + (3 if c.use_mpo else 0) + c.proprio_dim
+                        + self.part_dim)
 
     # ---- collection side (numpy in, stored form out) --------------------------------
     def pointnet_input(self, point_cloud: np.ndarray) -> np.ndarray:
@@ -95,8 +111,12 @@ class ObservationEncoder(nn.Module):
                 out["xyz"] = pts.astype(np.float16)
             else:
                 dev = self._device()
-                feat = self.pointnet(torch.from_numpy(pts).to(dev))
+                local, feat = self.pointnet.forward_local(torch.from_numpy(pts).to(dev))
                 out["pn_feat"] = feat.cpu().numpy().astype(np.float16)
+                if self.seg_head is not None:
+                    out["part"] = part_features(
+                        pts[..., :3], predicted_classes(self.seg_head, local, feat), prop,
+                        c.num_camera_points)
         return out
 
     def stored_specs(self, ltl_len: int, num_points: int) -> dict[str, tuple[tuple, np.dtype]]:
@@ -112,6 +132,8 @@ class ObservationEncoder(nn.Module):
                                 np.dtype(np.float16))
             else:
                 specs["pn_feat"] = ((256,), np.dtype(np.float16))
+        if c.part_feature:
+            specs["part"] = ((PART_FEATURE_DIM,), np.dtype(np.float32))
         return specs
 
     # ---- learner side (tensors of the stored form -> ǒ) -----------------------------
@@ -137,6 +159,8 @@ class ObservationEncoder(nn.Module):
         if not self.config.time_input:
             prop = torch.cat([prop[:, :-1], torch.zeros_like(prop[:, -1:])], dim=-1)
         parts.append(prop)
+        if self.seg_head is not None:
+            parts.append(batch["part"].float())
         return torch.cat(parts, dim=-1)
 
     def trainable_parameters(self) -> list[nn.Parameter]:

@@ -6,8 +6,10 @@ end-effector on the functional part; sr = 1) and the policy sees its MPO as o_MP
 trains a fresh planner of ``--config`` on 75 % of each instance's demo episodes and
 prints JSON lines: the mean distance (m) of the top-K MPO to the DGT on the training and
 the held-out episodes after each of ``--report`` rounds, and the wall time; every line
-also gives the median distance of the DGT to its first-frame object cloud (a floor for
-a top-K mean of cloud points).
+also gives the median distance of the DGT to its first-frame object cloud, the error of
+the best top-K mean of cloud points (the floor for any affordance map), and the DGT's
+spread within an instance in the object's frame (what the object's geometry cannot
+predict).
 
   python scripts/diagnostics/planner_fit.py --config configs/dart_bootstrap/box.yaml \
       --demos runs/demos/box --report 10 25 50 100
@@ -21,11 +23,12 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import replace
+from dataclasses import asdict, fields, replace
 
 import numpy as np
 import torch
 
+from dart_drake.oracle.episode import episode_pose
 from dart_drake.rl.bootstrap import episode_dgt, load_demos
 from dart_drake.rl.config import load_train_config
 from dart_drake.rl.loop import build_agent
@@ -55,6 +58,29 @@ def off_cloud(episodes: list[dict]) -> float:
                             for ep in episodes]))
 
 
+def best_top_k(episodes: list[dict], k: int) -> float:
+    """Mean distance (m) of the DGT to the mean of its ``k`` nearest cloud points: the
+    error of the best top-K MPO any score could give."""
+    err = []
+    for ep in episodes:
+        pts = ep["cloud"].points
+        near = pts[np.argsort(np.linalg.norm(pts - ep["target"], axis=1))[:k]]
+        err.append(np.linalg.norm(near.mean(0) - ep["target"]))
+    return float(np.mean(err))
+
+
+def object_frame_spread(episodes: list[dict]) -> float:
+    """Mean over instances of the mean distance (m) of an episode's DGT, in the object's
+    frame (its pose drawn from the episode seed), to the instance's mean: how well the
+    object's geometry alone could predict the DGT. The robot base is the world frame."""
+    by_inst: dict[str, list[np.ndarray]] = {}
+    for ep in episodes:
+        X_WO = episode_pose(ep["instance"], ep["seed"])
+        by_inst.setdefault(ep["instance"], []).append(X_WO.inverse().multiply(ep["target"]))
+    return float(np.mean([np.linalg.norm(np.array(v) - np.mean(v, axis=0), axis=1).mean()
+                          for v in by_inst.values()]))
+
+
 def mean_error(planner: ContactPlanner, episodes: list[dict]) -> float:
     return float(np.mean([np.linalg.norm(planner.mpo_of(ep["cloud"]) - ep["target"])
                           for ep in episodes]))
@@ -78,6 +104,9 @@ def main() -> None:
     p.add_argument("--max-examples", type=int, default=None,
                    help="override contact_planner.max_examples (examples kept per "
                         "instance; default: the config's)")
+    p.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
+                   help="override other PlannerConfig fields, e.g. cp_loss=expected "
+                        "lr=0.003 (the value is parsed as the field's type)")
     args = p.parse_args()
     if sorted(args.report) != args.report or any(r < 1 for r in args.report):
         p.error(f"--report must be increasing positive round counts, got {args.report}")
@@ -95,6 +124,12 @@ def main() -> None:
         pc = replace(pc, max_examples=args.max_examples)
     if args.candidates is not None:
         pc = replace(pc, candidates=args.candidates)
+    for item in args.set:
+        name, _, value = item.partition("=")
+        if name not in {f.name for f in fields(pc)}:
+            p.error(f"--set {item!r}: PlannerConfig has no field {name!r}")
+        kind = type(getattr(pc, name))
+        pc = replace(pc, **{name: value.lower() == "true" if kind is bool else kind(value)})
     planner = ContactPlanner(pc)
     for ep in train + held:
         ep["cloud"] = planner.remark(ep["cloud"])
@@ -104,7 +139,9 @@ def main() -> None:
     row = {"config": args.config, "demos": args.demos, "train_episodes": len(train),
            "heldout_episodes": len(held), "steps_per_round": pc.steps,
            "max_examples": pc.max_examples, "candidates": pc.candidates,
-           "dgt_frame": pc.dgt_frame, "dgt_to_cloud_median": off_cloud(train + held)}
+           "dgt_frame": pc.dgt_frame, "dgt_to_cloud_median": off_cloud(train + held),
+           "best_top_k_error": best_top_k(train + held, pc.top_k),
+           "object_frame_spread": object_frame_spread(train + held), "planner": asdict(pc)}
     print(json.dumps({**row, "rounds": 0, "train_error": mean_error(planner, train),
                       "heldout_error": mean_error(planner, held), "wall_s": 0.0}), flush=True)
     for r in args.report:

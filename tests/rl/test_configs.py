@@ -55,6 +55,18 @@ def test_mpo_configs_differ_from_their_family_config_only_in_the_dgt_and_candida
         assert mpo == base, path.name
 
 
+def test_part_configs_differ_from_their_mpo_config_only_in_the_part_feature():
+    paths = sorted((ROOT / "configs" / "dart_bootstrap_part").glob("*.yaml"))
+    assert paths
+    for path in paths:
+        part = load_train_config(filename=str(path))
+        mpo = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap_mpo" / path.name))
+        assert part.encoder.part_feature and not mpo.encoder.part_feature
+        assert part.bootstrap.demos != mpo.bootstrap.demos  # rows with the feature
+        part.encoder.part_feature, part.bootstrap.demos = False, mpo.bootstrap.demos
+        assert part == mpo, path.name
+
+
 def test_bootstrap_demo_expert_is_checked():
     from dart_drake.rl.config import BootstrapConfig
 
