@@ -240,7 +240,8 @@ def paired_table(train: Path) -> str:
     return "\n".join(rows)
 
 
-VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time")
+VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
+                "part_feature")
 
 
 def _in_loop(record: dict) -> str:
@@ -251,21 +252,23 @@ def _in_loop(record: dict) -> str:
 
 def _validation(selection: Path, name: str) -> str:
     """``name``'s validation successes in a ``select_policy.py`` record, marked when it was
-    the one chosen; "—" without the record or the candidate."""
+    chosen among several; "—" without the record or the candidate."""
     if not selection.exists():
         return "—"
     sel = json.loads(selection.read_text())
     c = sel["candidates"].get(name)
     if c is None:
         return "—"
-    return f"{c['successes']}/{c['episodes']}" + (" (chosen)" if sel["selected"] == name else "")
+    chosen = sel["selected"] == name and len(sel["candidates"]) > 1  # not a choice of one
+    return f"{c['successes']}/{c['episodes']}" + (" (chosen)" if chosen else "")
 
 
 def variants_table(train: Path) -> str:
     """BC alone trained otherwise than in the run (``VARIANT_DIRS``:
     ``scripts/dagger_chain.sh`` writes ``dagger_chain/`` and, with
     ``configs/dart_bootstrap_feedback/``, ``feedback_chain/``; ``scripts/bc_variants.sh``
-    ``bc_variants/``; ``no_time/`` is BC with t/H zeroed): for each BC there
+    ``bc_variants/``; ``no_time/`` is BC with t/H zeroed; ``mpo_part/`` BC with the
+    part-frame planner, ``part_feature/`` with the part feature too): for each BC there
     (its record ``<name>_bootstrap.json`` and, if it was evaluated, ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's
     in-loop check (1 episode per instance), the evaluation, the same-seed successes
