@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# demos (part-frame DGT) + BC alone for one family: runs/mpo_chain.sh FAMILY
+set -euo pipefail
+cd /work/main
+f=$1
+cfg=configs/dart_bootstrap_part/$f.yaml
+py=.venv/bin/python
+export OMP_NUM_THREADS=1
+echo "[$(date +%T)] demos"
+$py scripts/collect_demos.py --config $cfg --seed 0 --out runs/demos_part/$f --workers ${WORKERS:-1} --no-progress
+echo "[$(date +%T)] BC alone"
+[ -f runs/part_chain_$f/bc0/checkpoints/bc_policy.pt ] || $py scripts/train.py --config $cfg --out runs/part_chain_$f/bc0 --steps 0 --no-progress
+echo "[$(date +%T)] done"
