@@ -315,7 +315,7 @@ class DartEnv(gym.Env):
         formula = ed.output("ltl_formula")
         task_success = bool(ed.output("task_success")[0])
         satisfied, violated = formula == TRUE, formula == FALSE
-        contacts = ed.functional_contacts()
+        contacts, contacts_on_part = ed.functional_contacts_now_and_on_part(self._X_WF0)
         # A violated instruction is never a success, even if the object got there.
         success = satisfied if self.config.success_mode == "ltl" else (
             task_success and not violated)
@@ -329,8 +329,7 @@ class DartEnv(gym.Env):
                 "safety_last_step": bool(ed.output("safety_last_step")[0]),
                 "functional_contact_count": len(contacts),
                 "functional_contact_sum_B": contacts.sum(axis=0),
-                "functional_contact_sum_B0": ed.functional_contacts_on_part(
-                    self._X_WF0).sum(axis=0),
+                "functional_contact_sum_B0": contacts_on_part.sum(axis=0),
                 "step": step}
 
     def _episode_info(self) -> dict:

@@ -210,12 +210,14 @@ class EnvDiagram:
         """Pose in world of each functional body now ({} without a functional part)."""
         return {} if self.contacts is None else self.contacts.part_poses(self.plant_context())
 
-    def functional_contacts_on_part(self, X_WF0: dict) -> np.ndarray:
-        """:meth:`functional_contacts` moved with the part back to its poses ``X_WF0``
-        (:meth:`functional_part_poses` of the first frame); robot base frame."""
+    def functional_contacts_now_and_on_part(self, X_WF0: dict
+                                            ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`functional_contacts` and the same contacts moved with the part back to
+        its poses ``X_WF0`` (:meth:`functional_part_poses` of the first frame), from one
+        walk over the cached contact results; both in the robot base frame."""
         if self.contacts is None:
-            return np.zeros((0, 3))
-        return self.contacts.points_on_part(self.plant_context(), X_WF0)
+            return np.zeros((0, 3)), np.zeros((0, 3))
+        return self.contacts.points_and_points_on_part(self.plant_context(), X_WF0)
 
     def policy_action(self) -> np.ndarray:
         """The action the in-diagram policy commands at the current control step."""

@@ -109,14 +109,19 @@ class FunctionalContacts:
         """(M, 3) contact positions moved with their functional body to its pose
         ``X_WF0`` (:meth:`part_poses` of the first frame): where on the part, as it was
         then, the hand touches it now. Robot base frame (world without ``X_WBase``)."""
+        return self.points_and_points_on_part(plant_context, X_WF0, contact_results)[1]
+
+    def points_and_points_on_part(self, plant_context, X_WF0: dict,
+                                  contact_results: ContactResults | None = None
+                                  ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`points` and :meth:`points_on_part` from one walk over the contacts
+        (what an environment needs at each control step)."""
         p_W, parts = self._points_and_parts_W(plant_context, contact_results)
-        if len(p_W) == 0:
-            return p_W
-        out = np.empty_like(p_W)
+        moved = np.empty_like(p_W)
         for k, (p, i) in enumerate(zip(p_W, parts, strict=True)):
             X_WF = self.plant.EvalBodyPoseInWorld(plant_context, self.plant.get_body(i))
-            out[k] = X_WF0[i].multiply(X_WF.inverse().multiply(p))
-        return self._to_base(out)
+            moved[k] = X_WF0[i].multiply(X_WF.inverse().multiply(p))
+        return self._to_base(p_W), self._to_base(moved)
 
     def _to_base(self, p_W: np.ndarray) -> np.ndarray:
         if self._X_BaseW is None or len(p_W) == 0:

@@ -99,6 +99,10 @@ def test_points_on_part_moves_contacts_with_the_part_to_its_first_frame_pose(mod
     moved = fc.points_on_part(ctx, X_WF0)
     rel = now[0] - np.array([0.0, 0.0, -0.01])  # the contact in the lid's frame
     np.testing.assert_allclose(moved[0], [-rel[1], rel[0], 0.29 + rel[2]], atol=1e-9)
+    # one walk gives both, as the env's step info takes them
+    both = fc.points_and_points_on_part(ctx, X_WF0)
+    np.testing.assert_allclose(both[0], now, atol=1e-12)
+    np.testing.assert_allclose(both[1], moved, atol=1e-12)
     # in the base frame, like points()
     X_WB = RigidTransform(RollPitchYaw(0.1, 0.2, 0.3), [0.4, -0.5, 0.6])
     np.testing.assert_allclose(
