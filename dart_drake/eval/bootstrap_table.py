@@ -268,8 +268,8 @@ def variants_table(train: Path) -> str:
     ``scripts/dagger_chain.sh`` writes ``dagger_chain/`` and, with
     ``configs/dart_bootstrap_feedback/``, ``feedback_chain/``; ``scripts/bc_variants.sh``
     ``bc_variants/``; ``no_time/`` is BC with t/H zeroed; ``mpo_part/`` BC with the
-    part-frame planner, ``part_feature/`` with the part feature too, ``part_more/`` that
-    on 20 more oracle demos per instance): for each BC there
+    part-frame planner, ``part_feature/`` with the part feature too, ``part_more/`` the
+    same on 20 more oracle demos per instance): for each BC there
     (its record ``<name>_bootstrap.json`` and, if it was evaluated, ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's
     in-loop check (1 episode per instance), the evaluation, the same-seed successes
