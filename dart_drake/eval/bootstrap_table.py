@@ -22,6 +22,7 @@ import csv
 import json
 from pathlib import Path
 
+from dart_drake.eval.paired import SPLITS, fisher_p, pair_episodes
 from dart_drake.families import family_names
 
 # The paper's DART row: success rates (seen, unseen) and total training hours (RTX 3090).
@@ -29,7 +30,6 @@ PAPER_DART = {"toilet": (0.944, 0.626), "faucet": (0.836, 0.587), "laptop": (0.9
               "trashcan": (0.733, 0.633), "dispenser": (0.880, 0.420), "box": (0.861, 0.710)}
 PAPER_HOURS = {"toilet": 11.883, "faucet": 15.432, "laptop": 23.020, "trashcan": 11.574,
                "dispenser": 14.172, "box": 22.281}
-SPLITS = ("seen", "unseen")
 
 
 def _rates(path: Path) -> dict[str, tuple[float, int, int]] | None:
@@ -186,21 +186,11 @@ def failure_table(train: Path) -> str:
     return "\n".join(rows)
 
 
-def _pairs(a: dict, b: dict, split: str) -> list[tuple[dict, dict]]:
-    """The episodes of evaluation splits ``a`` and ``b`` (``evaluate.py``'s ``splits``)
-    with the same instance and seed, as (a's, b's) pairs in a's order."""
-    key = {(e["instance"], e["seed"]): e for e in b.get(split, {}).get("episodes", [])}
-    return [(e, key[(e["instance"], e["seed"])]) for e in a.get(split, {}).get("episodes", [])
-            if (e["instance"], e["seed"]) in key]
-
-
 def _wins(pairs: list[tuple[dict, dict]]) -> tuple[list[int], float]:
     """Successes of each side of ``pairs`` and the two-sided Fisher exact p of the 2×2
     table of successes and failures."""
-    from scipy.stats import fisher_exact
-
     won = [sum(bool(p[i]["success"]) for p in pairs) for i in (0, 1)]
-    return won, float(fisher_exact([[w, len(pairs) - w] for w in won]).pvalue)
+    return won, fisher_p((won[0], won[1]), len(pairs))
 
 
 def paired_table(train: Path) -> str:
@@ -226,7 +216,7 @@ def paired_table(train: Path) -> str:
         final, bc = (json.loads((run / n).read_text())["splits"]
                      for n in ("eval.json", "eval_bc.json"))
         for split in SPLITS:
-            pairs = _pairs(final, bc, split)
+            pairs = pair_episodes(final, bc, split)
             if not pairs or "max_progress" not in pairs[0][0]:
                 continue
             sides = [[e[i] for e in pairs] for i in (0, 1)]   # final, BC alone
@@ -311,7 +301,7 @@ def variants_table(train: Path) -> str:
                 splits = json.loads(ev.read_text())["splits"]
                 cells = []
                 for split in SPLITS:
-                    pairs = _pairs(splits, base_splits, split)
+                    pairs = pair_episodes(splits, base_splits, split)
                     if pairs:
                         won, p_value = _wins(pairs)
                         cells.append(f"{won[0]}/{len(pairs)} vs {won[1]}/{len(pairs)} "
