@@ -23,7 +23,8 @@ GROUPS = {"family run: BC alone": ("bc",),
           "BC other ways (DAgger, more demos, feedback expert, no clock)":
               ("dagger_chain", "bc_variants", "feedback_chain", "no_time"),
           "part-frame planner target": ("mpo_part",),
-          "part feature (+ the planner target)": ("part_feature", "part_more")}
+          "part feature (+ the planner target)": ("part_feature", "part_more",
+                                                  "part_more2")}
 
 
 @dataclass(frozen=True)
