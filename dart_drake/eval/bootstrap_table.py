@@ -231,7 +231,7 @@ def paired_table(train: Path) -> str:
 
 
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
-                "part_feature", "part_more", "part_more2")
+                "part_feature", "part_more", "part_more2", "part_more3")
 
 
 def _in_loop(record: dict) -> str:
@@ -259,7 +259,8 @@ def variants_table(train: Path) -> str:
     ``configs/dart_bootstrap_feedback/``, ``feedback_chain/``; ``scripts/bc_variants.sh``
     ``bc_variants/``; ``no_time/`` is BC with t/H zeroed; ``mpo_part/`` BC with the
     part-frame planner, ``part_feature/`` with the part feature too, ``part_more/`` the
-    same on 20 more oracle demos per instance, ``part_more2/`` on 40 more): for each BC there
+    same on 20 more oracle demos per instance, ``part_more2/`` and ``part_more3/`` on 40 and
+    60 more): for each BC there
     (its record ``<name>_bootstrap.json`` and, if it was evaluated, ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's
     in-loop check (1 episode per instance), the evaluation, the same-seed successes

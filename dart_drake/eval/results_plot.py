@@ -24,7 +24,7 @@ GROUPS = {"family run: BC alone": ("bc",),
               ("dagger_chain", "bc_variants", "feedback_chain", "no_time"),
           "part-frame planner target": ("mpo_part",),
           "part feature (+ the planner target)": ("part_feature", "part_more",
-                                                  "part_more2")}
+                                                  "part_more2", "part_more3")}
 
 
 @dataclass(frozen=True)
@@ -83,6 +83,63 @@ def collect(train: Path) -> list[Point]:
                 points += _points(ev, family, f"{sub}/{ev.stem.removeprefix('eval_')}",
                                   _group(sub))
     return points
+
+
+# The part-feature folders that differ only in the number of oracle demos.
+DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3")
+
+
+def demo_series(train: Path) -> dict[str, list[tuple[float, Point]]]:
+    """family -> [(kept oracle demo episodes per seen instance, Point), ...] over the
+    ``DEMO_SERIES`` folders that were evaluated, for both splits."""
+    out: dict[str, list[tuple[float, Point]]] = {}
+    for run in sorted(train.glob("dart_bootstrap_*")):
+        family = run.name.removeprefix("dart_bootstrap_")
+        for sub in DEMO_SERIES:
+            ev, rec = run / sub / "eval_bc_policy.json", run / sub / "bc_policy_bootstrap.json"
+            if not (ev.exists() and rec.exists()):
+                continue
+            n_seen = len(json.loads(ev.read_text())["splits"]["seen"]["per_instance"])
+            demos = json.loads(rec.read_text())["metrics"]["bootstrap/demo_episodes"]
+            for p in _points(ev, family, f"{sub}/bc_policy", _group(sub)):
+                out.setdefault(family, []).append((demos / n_seen, p))
+    return out
+
+
+def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) -> Path:
+    """Success against oracle demos per seen instance, one panel per split."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not series:
+        raise ValueError("plot_demo_series: no evaluated part-feature BC")
+    fig, axes = plt.subplots(1, len(SPLITS), figsize=(10, 4), sharey=True)
+    for ax, split in zip(axes, SPLITS, strict=True):
+        for k, (family, pts) in enumerate(sorted(series.items())):
+            mine = sorted((x, p) for x, p in pts if p.split == split)
+            xs = [x + 0.4 * (k - 1.5) for x, _ in mine]   # side by side, not on top
+            ys = [p.rate for _, p in mine]
+            ci = [wilson(p.wins, p.episodes) for _, p in mine]
+            line = ax.errorbar(xs, ys, yerr=[[y - lo for y, (lo, _) in zip(ys, ci, strict=True)],
+                                             [hi - y for y, (_, hi) in zip(ys, ci, strict=True)]],
+                               marker="o", ms=4, capsize=2, lw=1.2, label=family)
+            if family in PAPER_DART:
+                ax.axhline(PAPER_DART[family][SPLITS.index(split)], ls=":", lw=1,
+                           color=line[0].get_color())
+        ax.set_xlabel("kept oracle demo episodes per seen instance")
+        ax.set_title(f"{split} instances")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("success rate (Wilson 95 %)")
+    axes[-1].legend(fontsize=8, title="dotted: the paper's DART", title_fontsize=8)
+    fig.suptitle("BC alone with the part feature: more oracle demos", fontsize=10)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
 
 
 def plot(points: list[Point], out: Path) -> Path:

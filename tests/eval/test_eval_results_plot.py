@@ -65,6 +65,21 @@ def test_committed_records_include_the_cited_policies():
 
 def test_script_smoke(tmp_path):
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot_results.py"), "--test",
-                          "--out", str(tmp_path / "b.png")], capture_output=True, text=True,
+                          "--out", str(tmp_path / "b.png"), "--demos-out",
+                          str(tmp_path / "d.png")], capture_output=True, text=True,
                          check=True).stdout
     assert "test ok" in out and (tmp_path / "b.png").stat().st_size > 10_000
+
+
+def test_demo_series_of_the_committed_box_runs_grows_with_the_demos(tmp_path):
+    from dart_drake.eval.results_plot import demo_series, plot_demo_series
+
+    series = demo_series(ROOT / "results" / "train")
+    box = sorted((x, p.wins) for x, p in series["box"] if p.split == "seen")
+    # 20, 40, 60 and 80 oracle demos per seen instance, a few failed ones dropped
+    assert [round(x) for x, _ in box] == [20, 40, 59, 79]
+    assert box[-1][1] > box[0][1]
+    out = plot_demo_series(series, tmp_path / "d.png")
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(ValueError, match="no evaluated"):
+        plot_demo_series({}, tmp_path / "e.png")
