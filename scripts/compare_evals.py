@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
                    "only-B, sign_p, fisher_p) instead of a Markdown table")
     p.add_argument("--test", action="store_true",
                    help="smoke mode: compare two committed Laptop evaluations and check the "
-                   "counts add up")
+                   "paired counts against each record's own success rate")
     args = p.parse_args(argv)
     if args.test:
         args.a, args.b = (str(ROOT / f) for f in TEST_PAIR)
@@ -55,9 +55,18 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(render(results, args.a, args.b))
     if args.test:
-        for r in results:
-            if r.wins_a - r.only_a != r.wins_b - r.only_b:
-                raise RuntimeError(f"--test: {r.split}: the episodes both won disagree")
+        # the counts from the paired episodes must match each record's own summary, and the
+        # two records (the same protocol) must pair on every episode
+        for spec, side in ((args.a, "a"), (args.b, "b")):
+            splits = json.loads(Path(spec).read_text())["splits"]
+            for r in results:
+                rec = splits[r.split]
+                wins = getattr(r, f"wins_{side}")
+                if r.episodes != len(rec["episodes"]) or \
+                        abs(wins / r.episodes - rec["success_rate"]) > 1e-9:
+                    raise RuntimeError(f"--test: {r.split} of {spec}: {wins}/{r.episodes} "
+                                       f"paired, the record says {rec['success_rate']} over "
+                                       f"{len(rec['episodes'])} episodes")
         print("test ok")
     return 0
 

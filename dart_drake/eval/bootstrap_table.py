@@ -22,7 +22,7 @@ import csv
 import json
 from pathlib import Path
 
-from dart_drake.eval.paired import SPLITS, fisher_p, pair_episodes
+from dart_drake.eval.paired import SPLITS, fisher_p, pair_episodes, paired_split
 from dart_drake.families import family_names
 
 # The paper's DART row: success rates (seen, unseen) and total training hours (RTX 3090).
@@ -186,13 +186,6 @@ def failure_table(train: Path) -> str:
     return "\n".join(rows)
 
 
-def _wins(pairs: list[tuple[dict, dict]]) -> tuple[list[int], float]:
-    """Successes of each side of ``pairs`` and the two-sided Fisher exact p of the 2×2
-    table of successes and failures."""
-    won = [sum(bool(p[i]["success"]) for p in pairs) for i in (0, 1)]
-    return won, fisher_p((won[0], won[1]), len(pairs))
-
-
 def paired_table(train: Path) -> str:
     """BC alone against the final policy on the episodes both evaluations ran (the same
     instance and seed; BC alone may have run fewer per instance), per family and split:
@@ -220,13 +213,13 @@ def paired_table(train: Path) -> str:
             if not pairs or "max_progress" not in pairs[0][0]:
                 continue
             sides = [[e[i] for e in pairs] for i in (0, 1)]   # final, BC alone
-            won, p_value = _wins(pairs)
+            won = [sum(bool(e["success"]) for e in side) for side in sides]
             past = " / ".join(str(sum(float(e["max_progress"]) > threshold for e in s))
                               for s in sides)
             med = " / ".join(f"{median(float(e['max_progress']) for e in s):.3f}"
                              for s in sides)
             rows.append(f"| {family} | {split} | {len(pairs)} | {won[0]} / {won[1]} | "
-                        f"{p_value:.2f} | {past} | {med} |")
+                        f"{fisher_p((won[0], won[1]), len(pairs)):.2f} | {past} | {med} |")
     return "\n".join(rows)
 
 
@@ -302,13 +295,9 @@ def variants_table(train: Path) -> str:
                 splits = json.loads(ev.read_text())["splits"]
                 cells = []
                 for split in SPLITS:
-                    pairs = pair_episodes(splits, base_splits, split)
-                    if pairs:
-                        won, p_value = _wins(pairs)
-                        cells.append(f"{won[0]}/{len(pairs)} vs {won[1]}/{len(pairs)} "
-                                     f"({p_value:.2f})")
-                    else:
-                        cells.append("—")
+                    r = paired_split(splits, base_splits, split)
+                    cells.append(f"{r.wins_a}/{r.episodes} vs {r.wins_b}/{r.episodes} "
+                                 f"({r.fisher_p:.2f})" if r else "—")
                 same = "; ".join(cells)
             rows.append(f"| {family} | {label} | {data} | {_in_loop(rec) if rec else '—'} | "
                         f"{_cell(rates)} | {same} | {_beats(rates, paper)} | {val} |")

@@ -17,14 +17,16 @@ from pathlib import Path
 from dart_drake.eval.bootstrap_table import PAPER_DART, VARIANT_DIRS
 from dart_drake.eval.paired import SPLITS
 
+# The part-feature folders that differ only in the number of oracle demos.
+DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3")
+
 # Variant folders grouped by what they change, for the colours.
 GROUPS = {"family run: BC alone": ("bc",),
           "family run: final (BC, DAgger round, online phase)": ("final",),
           "BC other ways (DAgger, more demos, feedback expert, no clock)":
               ("dagger_chain", "bc_variants", "feedback_chain", "no_time"),
           "part-frame planner target": ("mpo_part",),
-          "part feature (+ the planner target)": ("part_feature", "part_more",
-                                                  "part_more2", "part_more3")}
+          "part feature (+ the planner target)": DEMO_SERIES}
 
 
 @dataclass(frozen=True)
@@ -85,10 +87,6 @@ def collect(train: Path) -> list[Point]:
     return points
 
 
-# The part-feature folders that differ only in the number of oracle demos.
-DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3")
-
-
 def demo_series(train: Path) -> dict[str, list[tuple[float, Point]]]:
     """family -> [(kept oracle demo episodes per seen instance, Point), ...] over the
     ``DEMO_SERIES`` folders that were evaluated, for both splits."""
@@ -106,13 +104,25 @@ def demo_series(train: Path) -> dict[str, list[tuple[float, Point]]]:
     return out
 
 
-def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) -> Path:
-    """Success against oracle demos per seen instance, one panel per split."""
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def _save(fig, out: Path) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    _pyplot().close(fig)
+    return out
+
+
+def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) -> Path:
+    """Success against oracle demos per seen instance, one panel per split."""
+    plt = _pyplot()
     if not series:
         raise ValueError("plot_demo_series: no evaluated part-feature BC")
     fig, axes = plt.subplots(1, len(SPLITS), figsize=(10, 4), sharey=True)
@@ -136,19 +146,12 @@ def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) ->
     axes[-1].legend(fontsize=8, title="dotted: the paper's DART", title_fontsize=8)
     fig.suptitle("BC alone with the part feature: more oracle demos", fontsize=10)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 def plot(points: list[Point], out: Path) -> Path:
     """Draw ``points`` (one panel per split, one column per family) to ``out``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     if not points:
         raise ValueError("plot: no evaluations to draw")
     families = sorted({p.family for p in points},
@@ -180,7 +183,4 @@ def plot(points: list[Point], out: Path) -> Path:
     axes[0].set_title("dart_bootstrap (privileged oracle demos), every evaluated policy, "
                       "Wilson 95 % intervals")
     fig.tight_layout(rect=(0, 0.07, 1, 1))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
