@@ -165,16 +165,32 @@ def failure_mode(episode: dict) -> str | None:
     return FAILURE_MODES[2 if float(episode["max_progress"]) < MOVED_PROGRESS else 3]
 
 
+VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
+                "part_feature", "part_more", "part_more2", "part_more3")
+
+
+def run_evaluations(run: Path) -> list[tuple[str, str, Path]]:
+    """Every ``evaluate.py`` record of a ``dart_bootstrap_<family>/`` folder as (label,
+    kind, path): the run's BC alone (``eval_bc.json``; kind ``bc``) and final policy
+    (``eval.json``; ``final``), then each ``VARIANT_DIRS`` folder's ``eval_<name>.json``
+    (label ``<folder>/<name>``, kind the folder)."""
+    out = [(label, kind, run / name) for name, label, kind in
+           (("eval_bc.json", "BC alone", "bc"), ("eval.json", "final", "final"))
+           if (run / name).exists()]
+    for sub in VARIANT_DIRS:
+        out += [(f"{sub}/{ev.stem.removeprefix('eval_')}", sub, ev)
+                for ev in sorted((run / sub).glob("eval_*.json"))]
+    return out
+
+
 def failure_table(train: Path) -> str:
-    """Failed episodes per mode, per family, policy (BC alone, final) and split, of every
-    committed run whose evaluation records carry the stage fields."""
+    """Failed episodes per mode, per family, policy (BC alone, final, the variant folders'
+    BCs) and split, of every committed evaluation whose records carry the stage fields."""
     rows = ["| family | policy | split | failed | " + " | ".join(FAILURE_MODES) + " |",
             "|---|---|---|---|" + "---|" * len(FAILURE_MODES)]
     for run in sorted(train.glob("dart_bootstrap_*")):
-        for name, label in (("eval_bc.json", "BC alone"), ("eval.json", "final")):
-            if not (run / name).exists():
-                continue
-            for split, rec in json.loads((run / name).read_text())["splits"].items():
+        for label, _, path in run_evaluations(run):
+            for split, rec in json.loads(path.read_text())["splits"].items():
                 episodes = rec.get("episodes", [])
                 if not episodes or "max_stage" not in episodes[0]:
                     continue
@@ -221,10 +237,6 @@ def paired_table(train: Path) -> str:
             rows.append(f"| {family} | {split} | {len(pairs)} | {won[0]} / {won[1]} | "
                         f"{fisher_p((won[0], won[1]), len(pairs)):.2f} | {past} | {med} |")
     return "\n".join(rows)
-
-
-VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
-                "part_feature", "part_more", "part_more2", "part_more3")
 
 
 def _in_loop(record: dict) -> str:

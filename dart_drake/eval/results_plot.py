@@ -14,7 +14,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import PAPER_DART, VARIANT_DIRS
+from dart_drake.eval.bootstrap_table import PAPER_DART, run_evaluations
 from dart_drake.eval.paired import SPLITS
 
 # The part-feature folders that differ only in the number of oracle demos.
@@ -76,14 +76,8 @@ def collect(train: Path) -> list[Point]:
     points: list[Point] = []
     for run in sorted(train.glob("dart_bootstrap_*")):
         family = run.name.removeprefix("dart_bootstrap_")
-        for name, label, key in (("eval_bc.json", "BC alone", "bc"),
-                                 ("eval.json", "final", "final")):
-            if (run / name).exists():
-                points += _points(run / name, family, label, _group(key))
-        for sub in VARIANT_DIRS:
-            for ev in sorted((run / sub).glob("eval_*.json")):
-                points += _points(ev, family, f"{sub}/{ev.stem.removeprefix('eval_')}",
-                                  _group(sub))
+        for label, kind, path in run_evaluations(run):
+            points += _points(path, family, label, _group(kind))
     return points
 
 

@@ -105,6 +105,15 @@ def test_failure_table_counts_modes(tmp_path):
     (run / "eval.json").write_text(json.dumps(data))
     lines = failure_table(tmp_path).splitlines()
     assert lines[2:] == ["| faucet | final | seen | 5/6 | 1 | 1 | 1 | 2 |"]
+    # a variant folder's BC gets its own rows, after the run's policies
+    (run / "part_more").mkdir()
+    data["splits"]["seen"]["episodes"] = eps[:3]
+    (run / "part_more" / "eval_bc_policy.json").write_text(json.dumps(data))
+    (run / "not_a_variant").mkdir()
+    (run / "not_a_variant" / "eval_x.json").write_text(json.dumps(data))
+    lines = failure_table(tmp_path).splitlines()
+    assert lines[2:] == ["| faucet | final | seen | 5/6 | 1 | 1 | 1 | 2 |",
+                         "| faucet | part_more/bc_policy | seen | 2/3 | 0 | 1 | 1 | 0 |"]
 
 
 def test_paired_table_compares_only_the_shared_episodes(tmp_path):
