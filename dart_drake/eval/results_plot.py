@@ -18,7 +18,9 @@ from dart_drake.eval.bootstrap_table import PAPER_DART, run_evaluations
 from dart_drake.eval.paired import SPLITS
 
 # The part-feature folders that differ only in the number of oracle demos.
-DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3")
+DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_more4")
+#: the same recipe with twice the BC updates (40000), on a DEMO_SERIES folder's demos
+LONG_SERIES = ("part_more_long", "part_more4_long")
 
 # Variant folders grouped by what they change, for the colours.
 GROUPS = {"family run: BC alone": ("bc",),
@@ -26,7 +28,8 @@ GROUPS = {"family run: BC alone": ("bc",),
           "BC other ways (DAgger, more demos, feedback expert, no clock)":
               ("dagger_chain", "bc_variants", "feedback_chain", "no_time"),
           "part-frame planner target": ("mpo_part",),
-          "part feature (+ the planner target)": DEMO_SERIES}
+          "part feature (+ the planner target)": DEMO_SERIES,
+          "part feature, twice the BC updates": LONG_SERIES}
 
 
 @dataclass(frozen=True)
@@ -83,11 +86,11 @@ def collect(train: Path) -> list[Point]:
 
 def demo_series(train: Path) -> dict[str, list[tuple[float, Point]]]:
     """family -> [(kept oracle demo episodes per seen instance, Point), ...] over the
-    ``DEMO_SERIES`` folders that were evaluated, for both splits."""
+    ``DEMO_SERIES`` and ``LONG_SERIES`` folders that were evaluated, for both splits."""
     out: dict[str, list[tuple[float, Point]]] = {}
     for run in sorted(train.glob("dart_bootstrap_*")):
         family = run.name.removeprefix("dart_bootstrap_")
-        for sub in DEMO_SERIES:
+        for sub in DEMO_SERIES + LONG_SERIES:
             ev, rec = run / sub / "eval_bc_policy.json", run / sub / "bc_policy_bootstrap.json"
             if not (ev.exists() and rec.exists()):
                 continue
@@ -114,21 +117,32 @@ def _save(fig, out: Path) -> Path:
     return out
 
 
+def _errorbar(ax, k: int, pts: list[tuple[float, Point]], **style):
+    xs = [x + 0.4 * (k - 1.5) for x, _ in pts]   # families side by side, not on top
+    ys = [p.rate for _, p in pts]
+    ci = [wilson(p.wins, p.episodes) for _, p in pts]
+    return ax.errorbar(xs, ys, yerr=[[y - lo for y, (lo, _) in zip(ys, ci, strict=True)],
+                                     [hi - y for y, (_, hi) in zip(ys, ci, strict=True)]],
+                       capsize=2, **style)
+
+
 def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) -> Path:
-    """Success against oracle demos per seen instance, one panel per split."""
+    """Success against oracle demos per seen instance, one panel per split: the
+    ``DEMO_SERIES`` as lines, the ``LONG_SERIES`` (twice the BC updates) as open squares."""
     plt = _pyplot()
     if not series:
         raise ValueError("plot_demo_series: no evaluated part-feature BC")
     fig, axes = plt.subplots(1, len(SPLITS), figsize=(10, 4), sharey=True)
     for ax, split in zip(axes, SPLITS, strict=True):
         for k, (family, pts) in enumerate(sorted(series.items())):
-            mine = sorted((x, p) for x, p in pts if p.split == split)
-            xs = [x + 0.4 * (k - 1.5) for x, _ in mine]   # side by side, not on top
-            ys = [p.rate for _, p in mine]
-            ci = [wilson(p.wins, p.episodes) for _, p in mine]
-            line = ax.errorbar(xs, ys, yerr=[[y - lo for y, (lo, _) in zip(ys, ci, strict=True)],
-                                             [hi - y for y, (_, hi) in zip(ys, ci, strict=True)]],
-                               marker="o", ms=4, capsize=2, lw=1.2, label=family)
+            mine = sorted(((x, p) for x, p in pts if p.split == split),
+                          key=lambda m: (m[0], m[1].label))
+            long = [(x, p) for x, p in mine if p.group == _group(LONG_SERIES[0])]
+            line = _errorbar(ax, k, [m for m in mine if m not in long], marker="o", ms=4,
+                             lw=1.2, label=family)
+            if long:
+                _errorbar(ax, k, long, marker="s", ms=6, mfc="none", ls="none",
+                          color=line[0].get_color())
             if family in PAPER_DART:
                 ax.axhline(PAPER_DART[family][SPLITS.index(split)], ls=":", lw=1,
                            color=line[0].get_color())
@@ -138,7 +152,8 @@ def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) ->
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("success rate (Wilson 95 %)")
     axes[-1].legend(fontsize=8, title="dotted: the paper's DART", title_fontsize=8)
-    fig.suptitle("BC alone with the part feature: more oracle demos", fontsize=10)
+    fig.suptitle("BC alone with the part feature: more oracle demos (20000 BC updates; "
+                 "open squares: 40000)", fontsize=10)
     fig.tight_layout()
     return _save(fig, out)
 
@@ -151,8 +166,8 @@ def plot(points: list[Point], out: Path) -> Path:
     families = sorted({p.family for p in points},
                       key=lambda f: (f not in PAPER_DART, list(PAPER_DART).index(f)
                                      if f in PAPER_DART else 0, f))
-    colours = dict(zip(GROUPS, ("0.6", "k", "tab:blue", "tab:green", "tab:orange"),
-                       strict=True))
+    colours = dict(zip(GROUPS, ("0.6", "k", "tab:blue", "tab:green", "tab:orange",
+                                "tab:purple"), strict=True))
     fig, axes = plt.subplots(len(SPLITS), 1, figsize=(11, 8), sharex=True)
     for ax, split in zip(axes, SPLITS, strict=True):
         for i, family in enumerate(families):

@@ -72,13 +72,18 @@ def test_script_smoke(tmp_path):
 
 
 def test_demo_series_of_the_committed_box_runs_grows_with_the_demos(tmp_path):
-    from dart_drake.eval.results_plot import demo_series, plot_demo_series
+    from dart_drake.eval.results_plot import LONG_SERIES, demo_series, plot_demo_series
 
     series = demo_series(ROOT / "results" / "train")
-    box = sorted((x, p.wins) for x, p in series["box"] if p.split == "seen")
-    # 20, 40, 60 and 80 oracle demos per seen instance, a few failed ones dropped
-    assert [round(x) for x, _ in box] == [20, 40, 59, 79]
+    box = sorted((x, p.wins) for x, p in series["box"]
+                 if p.split == "seen" and not p.label.startswith(LONG_SERIES))
+    # 20, 40, 60, 80 and 100 oracle demos per seen instance, a few failed ones dropped
+    assert [round(x) for x, _ in box] == [20, 40, 59, 79, 99]
     assert box[-1][1] > box[0][1]
+    # twice the BC updates on the 100-per-instance demos: a point of its own, at 99
+    long = [(x, p) for x, p in series["box"] if p.label.startswith("part_more4_long/")]
+    assert sorted(p.split for _, p in long) == ["seen", "unseen"]
+    assert {round(x) for x, _ in long} == {99}
     out = plot_demo_series(series, tmp_path / "d.png")
     assert out.read_bytes()[:4] == b"\x89PNG"
     with pytest.raises(ValueError, match="no evaluated"):
