@@ -167,7 +167,7 @@ def failure_mode(episode: dict) -> str | None:
 
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 "part_feature", "part_more", "part_more2", "part_more3", "part_more4",
-                "part_more_long", "part_more_long2", "part_more4_long")
+                "part_more_long", "part_more4_long")
 
 
 def run_evaluations(run: Path) -> list[tuple[str, str, Path]]:
@@ -267,8 +267,8 @@ def variants_table(train: Path) -> str:
     part-frame planner, ``part_feature/`` with the part feature too, ``part_more/`` the
     same on 20 more oracle demos per instance, ``part_more2/``, ``part_more3/`` and
     ``part_more4/`` on 40, 60 and 80 more; ``part_more_long/`` and ``part_more4_long/``
-    train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates,
-    ``part_more_long2/`` ``part_more/``'s with four times): for each BC there (its record
+    train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates): for
+    each BC there (its record
     ``<name>_bootstrap.json`` and, if it was evaluated, ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's
     in-loop check (1 episode per instance), the evaluation, the same-seed successes

@@ -29,7 +29,7 @@ GROUPS = {"family run: BC alone": ("bc",),
               ("dagger_chain", "bc_variants", "feedback_chain", "no_time"),
           "part-frame planner target": ("mpo_part",),
           "part feature (+ the planner target)": DEMO_SERIES,
-          "part feature, more BC updates": LONG_SERIES + ("part_more_long2",)}
+          "part feature, twice the BC updates": LONG_SERIES}
 
 
 @dataclass(frozen=True)
