@@ -165,9 +165,12 @@ def failure_mode(episode: dict) -> str | None:
     return FAILURE_MODES[2 if float(episode["max_progress"]) < MOVED_PROGRESS else 3]
 
 
+# The part-feature folders that differ only in the number of oracle demos.
+DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_more4")
+#: the same recipe with twice the BC updates (40000), on a DEMO_SERIES folder's demos
+LONG_SERIES = ("part_more_long", "part_more4_long")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
-                "part_feature", "part_more", "part_more2", "part_more3", "part_more4",
-                "part_more_long", "part_more4_long")
+                *DEMO_SERIES, *LONG_SERIES)
 
 
 def run_evaluations(run: Path) -> list[tuple[str, str, Path]]:
@@ -268,8 +271,8 @@ def variants_table(train: Path) -> str:
     same on 20 more oracle demos per instance, ``part_more2/``, ``part_more3/`` and
     ``part_more4/`` on 40, 60 and 80 more; ``part_more_long/`` and ``part_more4_long/``
     train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates): for
-    each BC there (its record
-    ``<name>_bootstrap.json`` and, if it was evaluated, ``eval_<name>.json``), the
+    each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
+    ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's
     in-loop check (1 episode per instance), the evaluation, the same-seed successes
     against the run's own BC alone with their Fisher p, and whether it reaches the

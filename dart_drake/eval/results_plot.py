@@ -14,13 +14,13 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import PAPER_DART, run_evaluations
+from dart_drake.eval.bootstrap_table import (
+    DEMO_SERIES,
+    LONG_SERIES,
+    PAPER_DART,
+    run_evaluations,
+)
 from dart_drake.eval.paired import SPLITS
-
-# The part-feature folders that differ only in the number of oracle demos.
-DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_more4")
-#: the same recipe with twice the BC updates (40000), on a DEMO_SERIES folder's demos
-LONG_SERIES = ("part_more_long", "part_more4_long")
 
 # Variant folders grouped by what they change, for the colours.
 GROUPS = {"family run: BC alone": ("bc",),
