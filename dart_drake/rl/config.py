@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dart_drake.envs.config import EnvConfig
-from dart_drake.rl.planner import PlannerConfig
+from dart_drake.rl.planner_config import PlannerConfig
 
 PLANNERS = ("none", "affordance")
 DEFAULT_TRAIN_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "dart" / "laptop.yaml"

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from dart_drake.rl.planner import ContactPlanner, PlannerConfig
+from dart_drake.rl.planner import ContactPlanner
+from dart_drake.rl.planner_config import PlannerConfig
 
 
 class PlannerMpoProvider:

@@ -32,7 +32,8 @@ from dart_drake.oracle.episode import episode_pose
 from dart_drake.rl.bootstrap import episode_dgt, load_demos
 from dart_drake.rl.config import load_train_config
 from dart_drake.rl.loop import build_agent
-from dart_drake.rl.planner import CANDIDATES, DGT_FRAMES, ContactPlanner
+from dart_drake.rl.planner import ContactPlanner
+from dart_drake.rl.planner_config import CANDIDATES, DGT_FRAMES
 
 
 def split_episodes(episodes: list[dict], frame: str, held_share: float = 0.25

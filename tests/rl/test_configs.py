@@ -3,6 +3,8 @@
 (Sec. III-D). The env's own default reward (DexArt's dense terms alone) would silently
 train something else."""
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -73,3 +75,13 @@ def test_bootstrap_demo_expert_is_checked():
     msg = r"demo_expert must be one of \['oracle', 'feedback'\], got 'phase'"
     with pytest.raises(ValueError, match=msg):
         BootstrapConfig(demo_expert="phase")
+
+
+def test_training_configs_load_without_torch():
+    """The training config (and the planner settings inside it) validates without
+    importing torch: PlannerConfig lives in rl/planner_config.py, not beside the planner."""
+    path = sorted((ROOT / "configs" / "dart").glob("*.yaml"))[0]
+    code = ("import sys; from dart_drake.rl.config import load_train_config; "
+            f"c = load_train_config({str(path)!r}); assert c.contact_planner.top_k > 0; "
+            "sys.exit(int('torch' in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], timeout=120, cwd=ROOT).returncode == 0

@@ -91,7 +91,8 @@ def test_record_writes_a_framed_meshcat_replay(tmp_path):
 def test_in_diagram_with_the_planners_mpo_matches_the_gym_path(tiny_checkpoint):
     from dart_drake.rl.evaluation import evaluate_policy
     from dart_drake.rl.loop import load_agent
-    from dart_drake.rl.planner import ContactPlanner, PlannerConfig
+    from dart_drake.rl.planner import ContactPlanner
+    from dart_drake.rl.planner_config import PlannerConfig
 
     agent, config = load_agent(tiny_checkpoint)
     planner = ContactPlanner(PlannerConfig(use_gt_labels=True))

@@ -13,7 +13,8 @@ import pytest
 import torch
 
 from dart_drake.rl.mpo_provider import PlannerMpoProvider
-from dart_drake.rl.planner import ContactPlanner, PlannerConfig
+from dart_drake.rl.planner import ContactPlanner
+from dart_drake.rl.planner_config import PlannerConfig
 
 LAPTOP = "laptop/seen/000"
 
