@@ -167,8 +167,10 @@ def failure_mode(episode: dict) -> str | None:
 
 # The part-feature folders that differ only in the number of oracle demos.
 DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_more4")
-#: the same recipe with twice the BC updates (40000), on a DEMO_SERIES folder's demos
-LONG_SERIES = ("part_more_long", "part_more4_long")
+#: the same recipe with more BC updates, on a DEMO_SERIES folder's demos: ``*_long`` twice
+#: (40000), ``*_long2`` four times (80000), ``*_long_seed1`` twice with training seed 1
+LONG_SERIES = ("part_more_long", "part_more_long2", "part_more_long_seed1",
+               "part_more4_long", "part_more4_long2")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES)
 
@@ -270,7 +272,9 @@ def variants_table(train: Path) -> str:
     part-frame planner, ``part_feature/`` with the part feature too, ``part_more/`` the
     same on 20 more oracle demos per instance, ``part_more2/``, ``part_more3/`` and
     ``part_more4/`` on 40, 60 and 80 more; ``part_more_long/`` and ``part_more4_long/``
-    train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates): for
+    train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates,
+    ``*_long2/`` with four times, ``part_more_long_seed1/`` with twice and training seed
+    1): for
     each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
     ``eval_<name>.json``), the
     training data (episodes and transitions of the demos and DAgger rounds), the BC run's

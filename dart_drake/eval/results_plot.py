@@ -29,7 +29,7 @@ GROUPS = {"family run: BC alone": ("bc",),
               ("dagger_chain", "bc_variants", "feedback_chain", "no_time"),
           "part-frame planner target": ("mpo_part",),
           "part feature (+ the planner target)": DEMO_SERIES,
-          "part feature, twice the BC updates": LONG_SERIES}
+          "part feature, more BC updates": LONG_SERIES}
 
 
 @dataclass(frozen=True)
@@ -128,7 +128,7 @@ def _errorbar(ax, k: int, pts: list[tuple[float, Point]], **style):
 
 def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) -> Path:
     """Success against oracle demos per seen instance, one panel per split: the
-    ``DEMO_SERIES`` as lines, the ``LONG_SERIES`` (twice the BC updates) as open squares."""
+    ``DEMO_SERIES`` as lines, the ``LONG_SERIES`` (more BC updates) as open squares."""
     plt = _pyplot()
     if not series:
         raise ValueError("plot_demo_series: no evaluated part-feature BC")
@@ -140,9 +140,11 @@ def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) ->
             long = [(x, p) for x, p in mine if p.group == _group(LONG_SERIES[0])]
             line = _errorbar(ax, k, [m for m in mine if m not in long], marker="o", ms=4,
                              lw=1.2, label=family)
-            if long:
-                _errorbar(ax, k, long, marker="s", ms=6, mfc="none", ls="none",
-                          color=line[0].get_color())
+            for marker, part in (("s", [m for m in long if "_long2/" not in m[1].label]),
+                                 ("D", [m for m in long if "_long2/" in m[1].label])):
+                if part:
+                    _errorbar(ax, k, part, marker=marker, ms=6, mfc="none", ls="none",
+                              color=line[0].get_color())
             if family in PAPER_DART:
                 ax.axhline(PAPER_DART[family][SPLITS.index(split)], ls=":", lw=1,
                            color=line[0].get_color())
@@ -153,7 +155,7 @@ def plot_demo_series(series: dict[str, list[tuple[float, Point]]], out: Path) ->
     axes[0].set_ylabel("success rate (Wilson 95 %)")
     axes[-1].legend(fontsize=8, title="dotted: the paper's DART", title_fontsize=8)
     fig.suptitle("BC alone with the part feature: more oracle demos (20000 BC updates; "
-                 "open squares: 40000)", fontsize=10)
+                 "open squares: 40000, open diamonds: 80000)", fontsize=10)
     fig.tight_layout()
     return _save(fig, out)
 
