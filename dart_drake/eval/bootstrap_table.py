@@ -170,7 +170,7 @@ DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_mo
 #: the same recipe with more BC updates, on a DEMO_SERIES folder's demos: ``*_long`` twice
 #: (40000), ``*_long2`` four times (80000), ``*_long_seed1`` twice with training seed 1
 LONG_SERIES = ("part_more_long", "part_more_long2", "part_more_long_seed1",
-               "part_more4_long", "part_more4_long2")
+               "part_more4_long", "part_more4_long2", "part_more4_long_seed1")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES)
 
@@ -273,17 +273,15 @@ def variants_table(train: Path) -> str:
     same on 20 more oracle demos per instance, ``part_more2/``, ``part_more3/`` and
     ``part_more4/`` on 40, 60 and 80 more; ``part_more_long/`` and ``part_more4_long/``
     train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates,
-    ``*_long2/`` with four times, ``part_more_long_seed1/`` with twice and training seed
-    1): for
-    each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
-    ``eval_<name>.json``), the
-    training data (episodes and transitions of the demos and DAgger rounds), the BC run's
-    in-loop check (1 episode per instance), the evaluation, the same-seed successes
-    against the run's own BC alone with their Fisher p, and whether it reaches the
-    paper's DART, and the validation successes of the folder's ``selection.json`` (the
-    same validation episodes as the run's own choice between BC alone and the final
-    policy, whose BC alone's count is on the first row, unmarked). Each family's first
-    row is the run's own BC alone (``bootstrap.json``, ``eval_bc.json``)."""
+    ``*_long2/`` with four times, ``*_long_seed1/`` with twice and training seed 1):
+    for each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
+    ``eval_<name>.json``), the training data (episodes and transitions of the demos and
+    DAgger rounds), the BC run's in-loop check (1 episode per instance), the evaluation,
+    the same-seed successes against the run's own BC alone with their Fisher p, and
+    whether it reaches the paper's DART, and the validation successes of the folder's
+    ``selection.json`` (the same validation episodes as the run's own choice between BC
+    alone and the final policy, whose BC alone's count is on the first row, unmarked).
+    Each family's first row is the run's own BC alone (``bootstrap.json``, ``eval_bc.json``)."""
     rows = ["| family | BC alone | demo episodes (transitions) | in-loop check seen / "
             "unseen | evaluation seen / unseen | same seeds as the run's BC alone: "
             "successes (two-sided Fisher p) seen; unseen | ≥ paper DART | validation "
