@@ -82,18 +82,11 @@ class PlannerConfig:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
                 raise ValueError(f"PlannerConfig.{name} must be finite and > 0, got {v!r}")
-        if self.candidates not in CANDIDATES:
-            raise ValueError(f"PlannerConfig.candidates must be one of {list(CANDIDATES)}, "
-                             f"got {self.candidates!r}")
-        if self.dgt_frame not in DGT_FRAMES:
-            raise ValueError(f"PlannerConfig.dgt_frame must be one of {list(DGT_FRAMES)}, "
-                             f"got {self.dgt_frame!r}")
-        if self.cp_loss not in CP_LOSSES:
-            raise ValueError(f"PlannerConfig.cp_loss must be one of {list(CP_LOSSES)}, "
-                             f"got {self.cp_loss!r}")
-        if self.backbone not in BACKBONES:
-            raise ValueError(f"PlannerConfig.backbone must be one of {sorted(BACKBONES)}, "
-                             f"got {self.backbone!r}")
+        for name, choices in (("candidates", list(CANDIDATES)), ("dgt_frame", list(DGT_FRAMES)),
+                              ("cp_loss", list(CP_LOSSES)), ("backbone", sorted(BACKBONES))):
+            v = getattr(self, name)
+            if v not in choices:
+                raise ValueError(f"PlannerConfig.{name} must be one of {choices}, got {v!r}")
         if self.device != "cpu" and not str(self.device).startswith("cuda"):
             raise ValueError(f"PlannerConfig.device must be cpu or cuda[:i], "
                              f"got {self.device!r}")

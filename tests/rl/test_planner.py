@@ -165,7 +165,8 @@ def test_state_dict_round_trip_gives_the_same_mpo_and_next_update():
 @pytest.mark.parametrize("field, value", [
     ("top_k", 0), ("top_k", 300), ("num_points", -5), ("window", 2.5), ("threshold", 1.5),
     ("lr", 0.0), ("temperature", float("nan")), ("candidates", "handle"),
-    ("min_points", 3), ("device", "tpu"), ("steps", True), ("dgt_frame", "lid")])
+    ("min_points", 3), ("device", "tpu"), ("steps", True), ("dgt_frame", "lid"),
+    ("cp_loss", "l2"), ("backbone", "msg")])
 def test_bad_config_values_raise_naming_the_value(field, value):
     with pytest.raises(ValueError, match=field) as err:
         PlannerConfig(**{field: value})
