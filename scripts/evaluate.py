@@ -10,6 +10,7 @@ Examples:
       --episodes-per-instance 1 --record out/dart_laptop.html            # Meshcat replay
   python scripts/evaluate.py --checkpoint C --workers 2   # instances over 2 processes
   python scripts/evaluate.py --checkpoint C --sigma 1     # the exploration chain (σ = 1)
+  python scripts/evaluate.py --checkpoint A.pt B.pt C.pt  # an ensemble: the mean action
   python scripts/evaluate.py --test      # an untrained agent, 1 instance, 1 short episode
 """
 
@@ -25,16 +26,19 @@ from pathlib import Path
 from tqdm import tqdm
 
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
+from dart_drake.rl.ensemble import load_policy
 from dart_drake.rl.evaluation import evaluate_policy, set_eval_sigma, success_table
-from dart_drake.rl.loop import load_agent, load_planner, save_untrained
+from dart_drake.rl.loop import load_planner, save_untrained
 from dart_drake.rl.parallel_eval import evaluate_parallel
 from dart_drake.rl.replay import record_replay
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--checkpoint", default=None,
-                   help="a checkpoint or exported policy (.pt) written by train.py")
+    p.add_argument("--checkpoint", nargs="+", default=None,
+                   help="a checkpoint or exported policy (.pt) written by train.py; "
+                        "several: evaluate their ensemble, the mean of the members' "
+                        "actions (dart_drake/rl/ensemble.py; same family and planner)")
     p.add_argument("--family", default=None, help="default: the checkpoint's family")
     p.add_argument("--split", choices=("seen", "unseen", "both"), default="both",
                    help="instance split(s) to evaluate (default both)")
@@ -78,22 +82,26 @@ def main(argv: list[str] | None = None) -> int:
         config.env.horizon = 5
         tmp = Path(tempfile.mkdtemp(prefix="dart_eval_"))
         args.out = args.out or str(tmp / "eval.json")
-        args.checkpoint = str(save_untrained(config, tmp / "untrained.pt"))
+        args.checkpoint = [str(save_untrained(config, tmp / "untrained.pt"))]
         args.instances = args.instances or [
             replace(config.env, split=s, instances=[]).instance_ids()[0]
             for s in ("seen", "unseen")]
     elif args.checkpoint is None:
         p.error("--checkpoint is required (or --test)")
-    agent, config_ck = load_agent(args.checkpoint, args.device)
+    try:
+        agent, config_ck = load_policy(args.checkpoint, args.device)
+    except (ValueError, OSError) as e:
+        p.error(str(e))
     set_eval_sigma(agent, args.sigma)
     config = config if args.test else config_ck
-    planner = load_planner(args.checkpoint)
+    planner = load_planner(args.checkpoint[0])
+    checkpoint = args.checkpoint[0] if len(args.checkpoint) == 1 else args.checkpoint
     if args.family and args.family != config.env.family:
         config.env.family = args.family
         config.env.__post_init__()
     seed = config.eval_seed if args.seed is None else args.seed
     splits = ("seen", "unseen") if args.split == "both" else (args.split,)
-    report = {"checkpoint": args.checkpoint, "family": config.env.family, "seed": seed,
+    report = {"checkpoint": checkpoint, "family": config.env.family, "seed": seed,
               "episodes_per_instance": args.episodes_per_instance,
               "sigma": agent.config.deploy_sigma,
               "in_diagram": bool(args.in_diagram), "planner": planner is not None,
@@ -121,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
                 bar.update(1)
                 bar.set_postfix(success=f"{wins[0]}/{bar.n}")
     if args.workers > 1:
-        results = evaluate_parallel(args.checkpoint, config.env, chosen,
+        results = evaluate_parallel(checkpoint, config.env, chosen,
                                     args.episodes_per_instance, seed, args.workers,
                                     args.device, args.in_diagram, args.record_actions,
                                     progress, args.sigma)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -19,16 +19,18 @@ from dart_drake.envs.config import EnvConfig
 _WORKER: dict = {}
 
 
-def _init(checkpoint: str, device: str, threads: int, sigma: float | None) -> None:
+def _init(checkpoint: str | tuple[str, ...], device: str, threads: int,
+          sigma: float | None) -> None:
     import torch
 
+    from dart_drake.rl.ensemble import load_policy
     from dart_drake.rl.evaluation import set_eval_sigma
-    from dart_drake.rl.loop import load_agent, load_planner
+    from dart_drake.rl.loop import load_planner
 
     torch.set_num_threads(threads)
-    agent, config = load_agent(checkpoint, device)
+    agent, config = load_policy(checkpoint, device)
     set_eval_sigma(agent, sigma)
-    planner = load_planner(checkpoint)
+    planner = load_planner(checkpoint if isinstance(checkpoint, str) else checkpoint[0])
     _WORKER.update(agent=agent, provider=None if planner is None
                    else planner.mpo_provider(config.env.num_points))
 
@@ -43,15 +45,17 @@ def _run(task: tuple) -> tuple[int, dict]:
     return order, res
 
 
-def evaluate_parallel(checkpoint: str, env_config: EnvConfig, splits: dict[str, list[str]],
+def evaluate_parallel(checkpoint: str | Sequence[str], env_config: EnvConfig,
+                      splits: dict[str, list[str]],
                       episodes_per_instance: int, seed: int, workers: int,
                       device: str = "cpu", in_diagram: bool = False,
                       record_actions: int = 0,
                       progress: Callable[[list[dict]], None] | None = None,
                       sigma: float | None = None) -> dict[str, dict]:
     """``splits``: split → instance ids. Returns split → the dict
-    :func:`~dart_drake.rl.evaluation.evaluate_policy` returns. ``progress(episodes)`` is
-    called with each finished instance's episodes; ``sigma``: as
+    :func:`~dart_drake.rl.evaluation.evaluate_policy` returns. ``checkpoint``: one path,
+    or several for their ensemble (:func:`dart_drake.rl.ensemble.load_policy`).
+    ``progress(episodes)`` is called with each finished instance's episodes; ``sigma``: as
     :func:`~dart_drake.rl.evaluation.set_eval_sigma`."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a positive int, got {workers!r}")
@@ -61,9 +65,11 @@ def evaluate_parallel(checkpoint: str, env_config: EnvConfig, splits: dict[str, 
                                               for i in ids)]
     out: dict[int, dict] = {}
     threads = max(1, (os.cpu_count() or 1) // workers)
+    ckpt = (str(checkpoint) if isinstance(checkpoint, (str, os.PathLike))
+            else tuple(map(str, checkpoint)))
     ctx = mp.get_context("spawn")
     with ctx.Pool(min(workers, max(len(tasks), 1)), initializer=_init,
-                  initargs=(str(checkpoint), device, threads, sigma)) as pool:
+                  initargs=(ckpt, device, threads, sigma)) as pool:
         for order, res in pool.imap_unordered(_run, tasks):
             out[order] = res
             if progress is not None:

@@ -1,0 +1,112 @@
+"""A policy ensemble: several trained actors act as one by averaging their actions.
+
+BC policies trained on the same demonstrations with different training seeds (or
+numbers of updates) differ by up to 0.12 in success (``results/bootstrap.md`` item 15):
+each makes its own mistakes. :class:`PolicyEnsemble` runs every member's σ-chain on the
+same observation with the same per-step noise seed and returns the mean of their
+actions (each in [-1, 1], so the mean is too). It has the interface the evaluation
+tools use (``select_action``, ``config``), so ``evaluate_policy``, the parallel
+evaluation and the in-diagram ``PolicySystem`` take it in place of one agent.
+
+Members must act in the same env: the same family, points and action size. The
+contact planner's MPO is part of the observation, so their checkpoints must hold the
+same planner weights (or none); :func:`load_policy` checks both and names the
+checkpoint that differs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+
+class PolicyEnsemble:
+    """The mean action of ``members`` (objects with ``select_action`` and ``config``,
+    e.g. :class:`dart_drake.rl.dart.Dart`). ``config`` is the first member's; setting
+    it (``set_eval_sigma``) passes its ``deploy_sigma`` to every member."""
+
+    def __init__(self, members: Sequence) -> None:
+        members = list(members)
+        if len(members) < 2:
+            raise ValueError(f"an ensemble needs at least 2 members, got {len(members)}")
+        self.members = members
+
+    @property
+    def config(self):
+        return self.members[0].config
+
+    @config.setter
+    def config(self, value) -> None:
+        for m in self.members:
+            m.config = replace(m.config, deploy_sigma=value.deploy_sigma)
+
+    def select_action(self, obs: dict, deterministic: bool = False,
+                      seed: int | None = None) -> np.ndarray:
+        """The members' mean action for ``obs`` (one observation or a batch); each
+        member draws its chain's noise from ``seed`` (the same for all)."""
+        acts = [np.asarray(m.select_action(obs, deterministic=deterministic, seed=seed),
+                           np.float64) for m in self.members]
+        return np.mean(acts, axis=0)
+
+
+def _flat_tensors(state, prefix: str = "") -> dict:
+    """Every tensor of a nested state dict, keyed by its path."""
+    import torch
+
+    items = enumerate(state) if isinstance(state, (list, tuple)) else state.items()
+    out = {}
+    for k, v in items:
+        if isinstance(v, (dict, list, tuple)):
+            out.update(_flat_tensors(v, f"{prefix}{k}."))
+        elif torch.is_tensor(v):
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def _same_planner(a: dict | None, b: dict | None) -> bool:
+    import torch
+
+    if a is None or b is None:
+        return a is None and b is None
+    fa, fb = _flat_tensors(a), _flat_tensors(b)
+    return fa.keys() == fb.keys() and all(
+        fa[k].shape == fb[k].shape and torch.equal(fa[k], fb[k]) for k in fa)
+
+
+def load_policy(checkpoints: str | Path | Sequence[str | Path], device: str = "cpu"):
+    """``(policy, config)`` for one checkpoint (``load_agent``'s agent) or several
+    (a :class:`PolicyEnsemble` of their agents, the first one's config). Raises
+    ``ValueError`` naming the checkpoint whose env, action size or planner differs from
+    the first's."""
+    from dart_drake.rl.loop import load_agent, load_run_checkpoint
+
+    paths = [checkpoints] if isinstance(checkpoints, (str, Path)) else list(checkpoints)
+    if not paths:
+        raise ValueError("load_policy needs at least one checkpoint, got none")
+    if len(paths) == 1:
+        return load_agent(paths[0], device)
+    if len(set(map(str, paths))) != len(paths):
+        raise ValueError(f"ensemble checkpoints must be distinct, got {list(map(str, paths))}")
+    loaded = [load_agent(p, device) for p in paths]
+    first = loaded[0][1]
+    planner0 = load_run_checkpoint(paths[0]).get("planner")
+    for path, (agent, cfg) in zip(paths[1:], loaded[1:], strict=True):
+        for field in ("family", "num_points"):
+            if getattr(cfg.env, field) != getattr(first.env, field):
+                raise ValueError(f"ensemble member {path} has env.{field} "
+                                 f"{getattr(cfg.env, field)!r}, the first ({paths[0]}) "
+                                 f"{getattr(first.env, field)!r}")
+        if agent.act_dim != loaded[0][0].act_dim:
+            raise ValueError(f"ensemble member {path} acts in {agent.act_dim} dims, the "
+                             f"first ({paths[0]}) in {loaded[0][0].act_dim}")
+        if not _same_planner(planner0, load_run_checkpoint(path).get("planner")):
+            raise ValueError(f"ensemble member {path} holds other contact-planner weights "
+                             f"than the first ({paths[0]}); the MPO the members see must "
+                             "be the same")
+    return PolicyEnsemble([a for a, _ in loaded]), first
+
+
+__all__ = ["PolicyEnsemble", "load_policy"]
