@@ -171,8 +171,12 @@ DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_mo
 #: (40000), ``*_long2`` four times (80000), ``*_long_seed1`` twice with training seed 1
 LONG_SERIES = ("part_more_long", "part_more_long2", "part_more_long_seed1",
                "part_more4_long", "part_more4_long2", "part_more4_long_seed1")
+#: ensembles of a family's committed BCs (``evaluate.py --checkpoint A B ...``, the mean
+#: action; ``dart_drake/rl/ensemble.py``): ``eval_<name>.json`` and, on validation seeds,
+#: ``val_<name>.json``
+ENSEMBLE_DIR = "ensemble"
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
-                *DEMO_SERIES, *LONG_SERIES)
+                *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR)
 
 
 def run_evaluations(run: Path) -> list[tuple[str, str, Path]]:
@@ -253,7 +257,12 @@ def _in_loop(record: dict) -> str:
 
 def _validation(selection: Path, name: str) -> str:
     """``name``'s validation successes in a ``select_policy.py`` record, marked when it was
-    chosen among several; "—" without the record or the candidate."""
+    chosen among several; else in ``val_<name>.json`` beside it (an ``evaluate.py``
+    record on validation seeds, as the ensembles have); "—" without either."""
+    val = selection.parent / f"val_{name}.json"
+    if not selection.exists() and val.exists():
+        eps = json.loads(val.read_text())["splits"]["seen"]["episodes"]
+        return f"{sum(bool(e['success']) for e in eps)}/{len(eps)}"
     if not selection.exists():
         return "—"
     sel = json.loads(selection.read_text())
@@ -273,7 +282,8 @@ def variants_table(train: Path) -> str:
     same on 20 more oracle demos per instance, ``part_more2/``, ``part_more3/`` and
     ``part_more4/`` on 40, 60 and 80 more; ``part_more_long/`` and ``part_more4_long/``
     train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates,
-    ``*_long2/`` with four times, ``*_long_seed1/`` with twice and training seed 1):
+    ``*_long2/`` with four times, ``*_long_seed1/`` with twice and training seed 1;
+    ``ensemble/`` the mean action of several of those BCs):
     for each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
     ``eval_<name>.json``), the training data (episodes and transitions of the demos and
     DAgger rounds), the BC run's in-loop check (1 episode per instance), the evaluation,

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from dart_drake.eval.bootstrap_table import (
     DEMO_SERIES,
+    ENSEMBLE_DIR,
     LONG_SERIES,
     PAPER_DART,
     run_evaluations,
@@ -29,7 +30,8 @@ GROUPS = {"family run: BC alone": ("bc",),
               ("dagger_chain", "bc_variants", "feedback_chain", "no_time"),
           "part-frame planner target": ("mpo_part",),
           "part feature (+ the planner target)": DEMO_SERIES,
-          "part feature, more BC updates": LONG_SERIES}
+          "part feature, more BC updates": LONG_SERIES,
+          "ensemble of part-feature BCs (mean action)": (ENSEMBLE_DIR,)}
 
 
 @dataclass(frozen=True)
@@ -169,7 +171,7 @@ def plot(points: list[Point], out: Path) -> Path:
                       key=lambda f: (f not in PAPER_DART, list(PAPER_DART).index(f)
                                      if f in PAPER_DART else 0, f))
     colours = dict(zip(GROUPS, ("0.6", "k", "tab:blue", "tab:green", "tab:orange",
-                                "tab:purple"), strict=True))
+                                "tab:purple", "tab:brown"), strict=True))
     fig, axes = plt.subplots(len(SPLITS), 1, figsize=(11, 8), sharex=True)
     for ax, split in zip(axes, SPLITS, strict=True):
         for i, family in enumerate(families):

@@ -196,3 +196,25 @@ def test_variants_table_compares_each_variant_with_the_runs_bc(tmp_path):
     assert rows[1][2:4] == ["—", "—"] and rows[1][6:] == ["no / no", "20/33"]
     assert rows[2][2:] == ["440 (35000)", "0.909 / 0.714", "0.850 (34/40) / 0.625 (25/40)",
                            "2/2 vs 1/2 (1.00); —", "yes / yes", "30/33 (chosen)"]
+
+
+def test_variants_table_reads_an_ensembles_validation_record(tmp_path):
+    """An ensemble folder has no selection.json: its validation successes come from the
+    val_<name>.json that evaluate.py wrote on validation seeds."""
+    run = _run(tmp_path)
+    rec = json.loads((run / "bootstrap.json").read_text())
+    rec["metrics"].update({"bootstrap/demo_episodes": 275.0,
+                           "bootstrap/demo_transitions": 9000.0})
+    (run / "bootstrap.json").write_text(json.dumps(rec))
+    ens = run / "ensemble"
+    ens.mkdir()
+    _eval(ens / "eval_three.json", [0.9, 0.8], [0.75, 0.5])
+    _eval(ens / "val_three.json", [1.0], [0.0])
+    val = json.loads((ens / "val_three.json").read_text())
+    val["splits"]["seen"]["episodes"] = [{"instance": "faucet/seen/000", "seed": k,
+                                          "success": k != 1} for k in range(3)]
+    (ens / "val_three.json").write_text(json.dumps(val))
+    rows = [[c.strip() for c in ln.strip("|").split("|")]
+            for ln in variants_table(tmp_path).splitlines()[2:]]
+    (row,) = [r for r in rows if r[1] == "`ensemble/three`"]  # val_ is no evaluation row
+    assert row[2] == "—" and row[4] == "0.850 (34/40) / 0.625 (25/40)" and row[7] == "2/3"

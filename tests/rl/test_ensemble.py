@@ -118,8 +118,8 @@ def _evaluate(tmp_path, name: str, *args: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=600, cwd=ROOT)
 
 
-def test_evaluate_cli_runs_an_ensemble_the_same_in_one_process_or_two(checkpoints,
-                                                                     tmp_path):
+def test_evaluate_cli_runs_an_ensemble_the_same_in_one_process_two_or_the_diagram(
+        checkpoints, tmp_path):
     _, a, b, _ = checkpoints
     reports = []
     for workers in (1, 2):
@@ -128,11 +128,18 @@ def test_evaluate_cli_runs_an_ensemble_the_same_in_one_process_or_two(checkpoint
                         "--episodes-per-instance", "1", "--record-actions", "2")
         assert res.returncode == 0, res.stderr
         reports.append(json.loads((tmp_path / f"w{workers}.json").read_text()))
+    res = _evaluate(tmp_path, "diagram", "--checkpoint", a, b, "--in-diagram",
+                    "--instances", INSTANCE, "laptop/unseen/000",
+                    "--episodes-per-instance", "1", "--record-actions", "2")
+    assert res.returncode == 0, res.stderr
+    diagram = json.loads((tmp_path / "diagram.json").read_text())
     serial, parallel = reports
     assert serial["checkpoint"] == [a, b]
     for split in ("seen", "unseen"):
         assert serial["splits"][split]["episodes"] == parallel["splits"][split]["episodes"]
         (ep,) = serial["splits"][split]["episodes"]
         assert ep["steps"] == 5 and len(ep["actions"]) == 2
+        (dg,) = diagram["splits"][split]["episodes"]  # PolicySystem: the same actions
+        np.testing.assert_allclose(dg["actions"], ep["actions"], atol=1e-5)
     bad = _evaluate(tmp_path, "bad", "--checkpoint", a, str(tmp_path / "none.pt"))
     assert bad.returncode == 2 and "none.pt" in bad.stderr
