@@ -54,3 +54,36 @@ def test_dagger_labels_measures_the_gap_per_third(tmp_path):
     res = subprocess.run([sys.executable, str(script), str(tmp_path / "nowhere")],
                          capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert res.returncode == 2 and "nowhere" in res.stderr
+
+
+def test_planner_mpo_gap_names_a_checkpoint_without_a_planner(tmp_path):
+    from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
+    from dart_drake.rl.loop import save_untrained
+
+    ckpt = save_untrained(load_train_config(filename=str(DEFAULT_TRAIN_CONFIG)),
+                          tmp_path / "no_planner.pt")
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "diagnostics" /
+                                              "planner_mpo_gap.py"), "--a", str(ckpt),
+                          "--b", str(ckpt)], capture_output=True, text=True, timeout=300,
+                         cwd=ROOT)
+    assert res.returncode == 2 and "no contact planner in" in res.stderr
+    assert "no_planner.pt" in res.stderr
+
+
+def test_planner_mpo_gap_is_zero_for_one_planner_twice():
+    """The committed Laptop BCs at 40000 and 80000 updates share their planner weights."""
+    import json
+
+    lap = ROOT / "results" / "train" / "dart_bootstrap_laptop"
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "diagnostics" /
+                                              "planner_mpo_gap.py"),
+                          "--a", str(lap / "part_more_long" / "bc_policy.pt"),
+                          "--b", str(lap / "part_more_long2" / "bc_policy.pt"),
+                          "--instances", "1"], capture_output=True, text=True, timeout=300,
+                         cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    (frame,) = out["frames"]
+    assert frame["instance"] == "laptop/seen/000" and frame["seed"] == 2_000_000_000
+    assert frame["gap_m"] == 0.0 and out["max_gap_m"] == 0.0
+    assert 0.3 < abs(frame["mpo_a"][0]) < 2.0  # a point in front of the robot, in metres
