@@ -40,6 +40,7 @@ from dart_drake.rl.buffer import ReplayBuffer
 from dart_drake.rl.collect import Collector, EpisodeStats
 from dart_drake.rl.config import TrainConfig
 from dart_drake.rl.dart import Dart
+from dart_drake.rl.demo_set import load_demos
 from dart_drake.rl.evaluation import evaluate_policy
 from dart_drake.rl.planner import ContactPlanner
 from dart_drake.rl.planner_loop import PlannerTracker
@@ -161,9 +162,9 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
     if config.bootstrap.enabled:  # dart_bootstrap (rl/bootstrap.py): privileged demos
         from dart_drake.rl.demos import demo_settings
 
-        demos, manifest = boot.load_demos([config.bootstrap.demos, *config.bootstrap.dagger],
-                                          specs, ACTION_SIZE,
-                                          config.dart.gamma, demo_settings(config))
+        demos, manifest = load_demos([config.bootstrap.demos, *config.bootstrap.dagger],
+                                     specs, ACTION_SIZE, config.dart.gamma,
+                                     demo_settings(config))
         print(f"demos: {len(demos)} transitions, {len(demos.episodes)} episodes "
               f"(privileged oracle) from {config.bootstrap.demos}"
               + (f" + {len(config.bootstrap.dagger)} DAgger round(s)"

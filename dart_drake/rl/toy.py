@@ -165,7 +165,7 @@ def train(ltl: str = "transformer", env_steps: int = 12_000, seed: int = 0,
     """DART on the toy task with a small fixed configuration; returns the agent.
 
     ``agent``: continue this one (default :func:`make_agent`); ``demos`` (a
-    ``rl.bootstrap.DemoSet``): every update mixes ``demo_share`` of its batch from them
+    ``rl.demo_set.DemoSet``): every update mixes ``demo_share`` of its batch from them
     (``rl.bootstrap.mixed_train_step``); ``callback(env_steps, agent) -> bool`` after
     every vector step, True stops the run. Updates start once the buffer holds
     ``learning_starts`` transitions (default ``warmup // 2``)."""

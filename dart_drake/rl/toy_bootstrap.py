@@ -13,7 +13,8 @@ import numpy as np
 
 from dart_drake.ltl import progress
 from dart_drake.rl import toy
-from dart_drake.rl.bootstrap import DemoSet, bc_pretrain, critic_warm_start
+from dart_drake.rl.bootstrap import bc_pretrain, critic_warm_start
+from dart_drake.rl.demo_set import DemoSet
 
 
 def scripted_actions(env: toy.PointMassLtl) -> np.ndarray:

@@ -12,9 +12,10 @@ import argparse
 import numpy as np
 import torch
 
-from dart_drake.rl.bootstrap import load_demos, replan_demo_mpo
+from dart_drake.rl.bootstrap import replan_demo_mpo
 from dart_drake.rl.config import load_train_config
 from dart_drake.rl.dart import _clip_step
+from dart_drake.rl.demo_set import load_demos
 from dart_drake.rl.encoder import to_tensors
 from dart_drake.rl.loop import build_agent, load_planner, save_policy
 

@@ -19,8 +19,9 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 
 from dart_drake.oracle.episode import episode_pose
-from dart_drake.rl.bootstrap import load_demos, replan_demo_mpo
+from dart_drake.rl.bootstrap import replan_demo_mpo
 from dart_drake.rl.config import load_train_config
+from dart_drake.rl.demo_set import load_demos
 from dart_drake.rl.loop import build_agent, load_planner
 
 

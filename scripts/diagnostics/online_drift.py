@@ -38,7 +38,7 @@ from dataclasses import replace
 import numpy as np
 import torch
 
-from dart_drake.rl.bootstrap import load_demos
+from dart_drake.rl.demo_set import load_demos
 from dart_drake.rl.encoder import to_tensors
 from dart_drake.rl.loop import load_agent
 

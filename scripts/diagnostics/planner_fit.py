@@ -29,8 +29,9 @@ import numpy as np
 import torch
 
 from dart_drake.oracle.episode import episode_pose
-from dart_drake.rl.bootstrap import episode_dgt, load_demos
+from dart_drake.rl.bootstrap import episode_dgt
 from dart_drake.rl.config import load_train_config
+from dart_drake.rl.demo_set import load_demos
 from dart_drake.rl.loop import build_agent
 from dart_drake.rl.planner import ContactPlanner
 from dart_drake.rl.planner_config import CANDIDATES, DGT_FRAMES

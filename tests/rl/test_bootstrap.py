@@ -7,14 +7,9 @@ import numpy as np
 import pytest
 import torch
 
-from dart_drake.rl.bootstrap import (
-    DemoSet,
-    bc_pretrain,
-    critic_warm_start,
-    discounted_returns,
-    mixed_train_step,
-)
+from dart_drake.rl.bootstrap import bc_pretrain, critic_warm_start, mixed_train_step
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, BootstrapConfig, load_train_config
+from dart_drake.rl.demo_set import DemoSet, discounted_returns
 from tests.rl.rl_helpers import LTL_LEN, filled_buffer, random_stored, tiny_agent
 
 

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 import torch
 
-from dart_drake.rl.bootstrap import load_demos
 from dart_drake.rl.config import load_train_config, smoke_overrides
+from dart_drake.rl.demo_set import load_demos
 from dart_drake.rl.demos import demo_settings
 from dart_drake.rl.loop import load_planner, train
 
