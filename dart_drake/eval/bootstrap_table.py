@@ -168,9 +168,11 @@ def failure_mode(episode: dict) -> str | None:
 # The part-feature folders that differ only in the number of oracle demos.
 DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_more4")
 #: the same recipe with more BC updates, on a DEMO_SERIES folder's demos: ``*_long`` twice
-#: (40000), ``*_long2`` four times (80000), ``*_long_seed1`` twice with training seed 1
+#: (40000), ``*_long2`` four times (80000), ``*_long_seed1`` / ``*_long_seed2`` twice with
+#: training seed 1 / 2
 LONG_SERIES = ("part_more_long", "part_more_long2", "part_more_long_seed1",
-               "part_more4_long", "part_more4_long2", "part_more4_long_seed1")
+               "part_more_long_seed2", "part_more4_long", "part_more4_long2",
+               "part_more4_long_seed1")
 #: ensembles of a family's committed BCs (``evaluate.py --checkpoint A B ...``, the mean
 #: action; ``dart_drake/rl/ensemble.py``): ``eval_<name>.json`` and, on validation seeds,
 #: ``val_<name>.json``
@@ -282,7 +284,8 @@ def variants_table(train: Path) -> str:
     same on 20 more oracle demos per instance, ``part_more2/``, ``part_more3/`` and
     ``part_more4/`` on 40, 60 and 80 more; ``part_more_long/`` and ``part_more4_long/``
     train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates,
-    ``*_long2/`` with four times, ``*_long_seed1/`` with twice and training seed 1;
+    ``*_long2/`` with four times, ``*_long_seed1/`` (``*_long_seed2/``) with twice and
+    training seed 1 (2);
     ``ensemble/`` the mean action of several of those BCs):
     for each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
     ``eval_<name>.json``), the training data (episodes and transitions of the demos and
