@@ -70,20 +70,27 @@ def test_planner_mpo_gap_names_a_checkpoint_without_a_planner(tmp_path):
     assert "no_planner.pt" in res.stderr
 
 
-def test_planner_mpo_gap_is_zero_for_one_planner_twice():
-    """The committed Laptop BCs at 40000 and 80000 updates share their planner weights."""
+def _mpo_gap(a: str, b: str) -> dict:
     import json
 
     lap = ROOT / "results" / "train" / "dart_bootstrap_laptop"
     res = subprocess.run([sys.executable, str(ROOT / "scripts" / "diagnostics" /
                                               "planner_mpo_gap.py"),
-                          "--a", str(lap / "part_more_long" / "bc_policy.pt"),
-                          "--b", str(lap / "part_more_long2" / "bc_policy.pt"),
+                          "--a", str(lap / a / "bc_policy.pt"),
+                          "--b", str(lap / b / "bc_policy.pt"),
                           "--instances", "1"], capture_output=True, text=True, timeout=300,
                          cwd=ROOT)
     assert res.returncode == 0, res.stderr
-    out = json.loads(res.stdout)
+    return json.loads(res.stdout)
+
+
+def test_planner_mpo_gap_is_zero_for_one_planner_twice_and_not_for_two():
+    """The committed Laptop BCs at 40000 and 80000 updates share their planner weights;
+    the seed-1 BC's planner, pretrained on demos collected again, does not."""
+    out = _mpo_gap("part_more_long", "part_more_long2")
     (frame,) = out["frames"]
     assert frame["instance"] == "laptop/seen/000" and frame["seed"] == 2_000_000_000
     assert frame["gap_m"] == 0.0 and out["max_gap_m"] == 0.0
     assert 0.3 < abs(frame["mpo_a"][0]) < 2.0  # a point in front of the robot, in metres
+    (other,) = _mpo_gap("part_more_long", "part_more_long_seed1")["frames"]
+    assert other["mpo_a"] == frame["mpo_a"] and other["gap_m"] > 0.01  # centimetres apart
