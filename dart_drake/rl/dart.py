@@ -57,6 +57,14 @@ def improve_actions(q_fn: QFn, obs: torch.Tensor, actions: torch.Tensor, lr: flo
     return a.detach()
 
 
+def as_batch(obs: dict) -> tuple[bool, dict[str, np.ndarray]]:
+    """``(single, batch)``: an env observation dict as a batch of one (``single``) or
+    as given when its proprioception is already (B, d)."""
+    single = np.asarray(obs["proprioception"]).ndim == 1
+    return single, {k: np.asarray(v)[None] if single else np.asarray(v)
+                    for k, v in obs.items()}
+
+
 def _clip_step(opt: torch.optim.Optimizer | None, params: list, clip: float) -> float:
     if opt is None:
         return 0.0
@@ -112,12 +120,16 @@ class Dart:
         """Env observation dict (one or a batch) -> action(s). ``seed`` gives a fresh
         generator (repeatable: the in-diagram PolicySystem passes the same seed);
         otherwise the learner's own generator advances."""
-        single = np.asarray(obs["proprioception"]).ndim == 1
-        batch = {k: np.asarray(v)[None] if single else np.asarray(v) for k, v in obs.items()}
+        single, batch = as_batch(obs)
+        a = self.act_seeded(self.encoder.compact(batch), deterministic, seed)
+        return a[0] if single else a
+
+    def act_seeded(self, stored: dict[str, np.ndarray], deterministic: bool = False,
+                   seed: int | None = None) -> np.ndarray:
+        """``act_stored`` with a fresh generator from ``seed`` (None: the learner's)."""
         gen = None if seed is None else torch.Generator(device=self.device_).manual_seed(
             int(seed))
-        a = self.act_stored(self.encoder.compact(batch), deterministic, gen)
-        return a[0] if single else a
+        return self.act_stored(stored, deterministic, gen)
 
     # ---- learning ----------------------------------------------------------------------
     def update(self, batch: dict, actor_step: bool = True) -> dict[str, float]:

@@ -12,6 +12,11 @@ Members must act in the same env: the same family, points and action size. The
 contact planner's MPO is part of the observation, so their checkpoints must hold the
 same planner weights (or none); :func:`load_policy` checks both and names the
 checkpoint that differs.
+
+Members whose observation encoders turn an env observation into the same stored form
+(equal encoder configs and equal frozen PointNet and segmentation weights: e.g. BCs
+that froze one pretrained segmentation checkpoint) share one ``encoder.compact`` pass
+per step; the frozen PointNet is the costly part of it.
 """
 
 from __future__ import annotations
@@ -33,6 +38,8 @@ class PolicyEnsemble:
         if len(members) < 2:
             raise ValueError(f"an ensemble needs at least 2 members, got {len(members)}")
         self.members = members
+        #: per member, the index of the first member with the same stored form
+        self.compact_leader = [_first_same_compact(members, i) for i in range(len(members))]
 
     @property
     def config(self):
@@ -47,9 +54,43 @@ class PolicyEnsemble:
                       seed: int | None = None) -> np.ndarray:
         """The members' mean action for ``obs`` (one observation or a batch); each
         member draws its chain's noise from ``seed`` (the same for all)."""
-        acts = [np.asarray(m.select_action(obs, deterministic=deterministic, seed=seed),
-                           np.float64) for m in self.members]
-        return np.mean(acts, axis=0)
+        from dart_drake.rl.dart import as_batch
+
+        single, batch = as_batch(obs)
+        stored: dict[int, dict] = {}
+        acts = []
+        for m, lead in zip(self.members, self.compact_leader, strict=True):
+            if lead is None:  # not a Dart: it encodes for itself
+                acts.append(np.asarray(m.select_action(batch, deterministic, seed)))
+                continue
+            if lead not in stored:
+                stored[lead] = self.members[lead].encoder.compact(batch)
+            acts.append(m.act_seeded(stored[lead], deterministic, seed))
+        mean = np.mean(np.asarray(acts, np.float64), axis=0)
+        return mean[0] if single else mean
+
+
+def _encoder_state(member) -> dict | None:
+    """The frozen weights that ``encoder.compact`` uses (PointNet, segmentation head)."""
+    enc = member.encoder
+    return {name: mod.state_dict() for name in ("pointnet", "seg_head")
+            if (mod := getattr(enc, name, None)) is not None}
+
+
+def _first_same_compact(members: list, i: int) -> int | None:
+    """The first member whose ``encoder.compact`` equals member ``i``'s on every
+    observation (equal encoder config and frozen weights); None if ``i`` has none."""
+    m = members[i]
+    if not (hasattr(m, "encoder") and hasattr(m, "act_seeded")):
+        return None
+    mine = _encoder_state(m)
+    for j in range(i):
+        o = members[j]
+        if (hasattr(o, "encoder") and hasattr(o, "act_seeded")
+                and o.encoder.config == m.encoder.config
+                and _same_tensors(_encoder_state(o), mine)):
+            return j
+    return i
 
 
 def _flat_tensors(state, prefix: str = "") -> dict:
@@ -66,7 +107,8 @@ def _flat_tensors(state, prefix: str = "") -> dict:
     return out
 
 
-def _same_planner(a: dict | None, b: dict | None) -> bool:
+def _same_tensors(a: dict | None, b: dict | None) -> bool:
+    """Whether two nested state dicts (or None) hold equal tensors under equal keys."""
     import torch
 
     if a is None or b is None:
@@ -102,7 +144,7 @@ def load_policy(checkpoints: str | Path | Sequence[str | Path], device: str = "c
         if agent.act_dim != loaded[0][0].act_dim:
             raise ValueError(f"ensemble member {path} acts in {agent.act_dim} dims, the "
                              f"first ({paths[0]}) in {loaded[0][0].act_dim}")
-        if not _same_planner(planner0, load_run_checkpoint(path).get("planner")):
+        if not _same_tensors(planner0, load_run_checkpoint(path).get("planner")):
             raise ValueError(f"ensemble member {path} holds other contact-planner weights "
                              f"than the first ({paths[0]}); the MPO the members see must "
                              "be the same")

@@ -81,6 +81,27 @@ def test_an_ensemble_of_one_policy_twice_is_that_policy(checkpoints, obs):
                                atol=1e-6)
 
 
+def test_members_with_one_frozen_encoder_share_its_pass_and_others_do_not(
+        checkpoints, obs, monkeypatch):
+    _, a, b, _ = checkpoints
+    (agent_a, _), (agent_b, _), (agent_c, _) = load_agent(a), load_agent(b), load_agent(b)
+    assert agent_a.encoder.pointnet is not None  # the default config freezes a PointNet
+    with torch.no_grad():  # member c's frozen PointNet differs: its stored form differs
+        next(agent_c.encoder.pointnet.parameters()).add_(0.5)
+    expected = np.mean([m.select_action(obs, deterministic=True, seed=7)
+                        for m in (agent_a, agent_b, agent_c)], axis=0)
+    calls = []
+    for m in (agent_a, agent_b, agent_c):
+        original = m.encoder.compact
+        monkeypatch.setattr(m.encoder, "compact",
+                            lambda batch, _f=original, _m=m: calls.append(_m) or _f(batch))
+    ens = PolicyEnsemble([agent_a, agent_b, agent_c])
+    assert ens.compact_leader == [0, 0, 2]
+    np.testing.assert_allclose(ens.select_action(obs, deterministic=True, seed=7), expected,
+                               atol=1e-6)
+    assert calls == [agent_a, agent_c]  # one pass for a and b, one for c
+
+
 def test_set_eval_sigma_reaches_every_member(checkpoints):
     _, a, b, _ = checkpoints
     ens, _ = load_policy([a, b])
