@@ -177,8 +177,12 @@ LONG_SERIES = ("part_more_long", "part_more_long2", "part_more_long_seed1",
 #: action; ``dart_drake/rl/ensemble.py``): ``eval_<name>.json`` and, on validation seeds,
 #: ``val_<name>.json``
 ENSEMBLE_DIR = "ensemble"
+#: LONG_SERIES's ``part_more_long`` recipe with one other setting: ``*_wide`` a wider,
+#: deeper actor and critic (``dart.hidden`` 512, ``dart.layers`` 4; ``_seed1``: training
+#: seed 1), ``*_noise3`` demos collected with action noise 0.3 instead of 0.1
+SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_noise3")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
-                *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR)
+                *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
 
 
 def run_evaluations(run: Path) -> list[tuple[str, str, Path]]:
@@ -286,7 +290,8 @@ def variants_table(train: Path) -> str:
     train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates,
     ``*_long2/`` with four times, ``*_long_seed1/`` (``*_long_seed2/``) with twice and
     training seed 1 (2);
-    ``ensemble/`` the mean action of several of those BCs):
+    ``ensemble/`` the mean action of several of those BCs; ``SETTING_SERIES`` one
+    other setting each):
     for each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
     ``eval_<name>.json``), the training data (episodes and transitions of the demos and
     DAgger rounds), the BC run's in-loop check (1 episode per instance), the evaluation,

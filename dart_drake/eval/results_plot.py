@@ -19,6 +19,7 @@ from dart_drake.eval.bootstrap_table import (
     ENSEMBLE_DIR,
     LONG_SERIES,
     PAPER_DART,
+    SETTING_SERIES,
     run_evaluations,
 )
 from dart_drake.eval.paired import SPLITS
@@ -31,7 +32,8 @@ GROUPS = {"family run: BC alone": ("bc",),
           "part-frame planner target": ("mpo_part",),
           "part feature (+ the planner target)": DEMO_SERIES,
           "part feature, more BC updates": LONG_SERIES,
-          "ensemble of part-feature BCs (mean action)": (ENSEMBLE_DIR,)}
+          "ensemble of part-feature BCs (mean action)": (ENSEMBLE_DIR,),
+          "part feature, wider nets or noisier demos": SETTING_SERIES}
 
 
 @dataclass(frozen=True)
@@ -171,7 +173,8 @@ def plot(points: list[Point], out: Path) -> Path:
                       key=lambda f: (f not in PAPER_DART, list(PAPER_DART).index(f)
                                      if f in PAPER_DART else 0, f))
     colours = dict(zip(GROUPS, ("0.6", "k", "tab:blue", "tab:green", "tab:orange",
-                                "tab:purple", "tab:brown"), strict=True))
+                                "tab:purple", "tab:brown", "tab:cyan"),
+                       strict=True))
     fig, axes = plt.subplots(len(SPLITS), 1, figsize=(11, 8), sharex=True)
     for ax, split in zip(axes, SPLITS, strict=True):
         for i, family in enumerate(families):
