@@ -5,6 +5,7 @@ train something else."""
 
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -67,6 +68,19 @@ def test_part_configs_differ_from_their_mpo_config_only_in_the_part_feature():
         assert part.bootstrap.demos != mpo.bootstrap.demos  # rows with the feature
         part.encoder.part_feature, part.bootstrap.demos = False, mpo.bootstrap.demos
         assert part == mpo, path.name
+
+
+def test_wide_configs_differ_from_their_part_config_in_width_and_bc_updates_only():
+    paths = sorted((ROOT / "configs" / "dart_bootstrap_wide").glob("*.yaml"))
+    assert paths
+    for path in paths:
+        wide = load_train_config(filename=str(path))
+        part = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap_part" / path.name))
+        assert (wide.dart.hidden, wide.dart.layers) == (512, 4), path.name
+        assert wide.bootstrap.bc_updates == 2 * part.bootstrap.bc_updates, path.name
+        wide.dart = replace(wide.dart, hidden=part.dart.hidden, layers=part.dart.layers)
+        wide.bootstrap = replace(wide.bootstrap, bc_updates=part.bootstrap.bc_updates)
+        assert wide == part, path.name
 
 
 def test_bootstrap_demo_expert_is_checked():
