@@ -39,7 +39,7 @@ class PolicyEnsemble:
             raise ValueError(f"an ensemble needs at least 2 members, got {len(members)}")
         self.members = members
         #: per member, the index of the first member with the same stored form
-        self.compact_leader = [_first_same_compact(members, i) for i in range(len(members))]
+        self.compact_leader = _compact_leaders(members)
 
     @property
     def config(self):
@@ -70,27 +70,26 @@ class PolicyEnsemble:
         return mean[0] if single else mean
 
 
-def _encoder_state(member) -> dict | None:
-    """The frozen weights that ``encoder.compact`` uses (PointNet, segmentation head)."""
-    enc = member.encoder
-    return {name: mod.state_dict() for name in ("pointnet", "seg_head")
-            if (mod := getattr(enc, name, None)) is not None}
-
-
-def _first_same_compact(members: list, i: int) -> int | None:
-    """The first member whose ``encoder.compact`` equals member ``i``'s on every
-    observation (equal encoder config and frozen weights); None if ``i`` has none."""
-    m = members[i]
-    if not (hasattr(m, "encoder") and hasattr(m, "act_seeded")):
+def _compact_key(member) -> tuple | None:
+    """What ``encoder.compact`` depends on: the encoder config and the frozen PointNet and
+    segmentation weights; None for a member that is not a Dart (it encodes for itself)."""
+    if not (hasattr(member, "encoder") and hasattr(member, "act_seeded")):
         return None
-    mine = _encoder_state(m)
-    for j in range(i):
-        o = members[j]
-        if (hasattr(o, "encoder") and hasattr(o, "act_seeded")
-                and o.encoder.config == m.encoder.config
-                and _same_tensors(_encoder_state(o), mine)):
-            return j
-    return i
+    enc = member.encoder
+    return enc.config, {name: mod.state_dict() for name in ("pointnet", "seg_head")
+                        if (mod := getattr(enc, name, None)) is not None}
+
+
+def _compact_leaders(members: list) -> list[int | None]:
+    """Per member, the index of the first member with an equal :func:`_compact_key` (the
+    same stored form on every observation); None where the key is None."""
+    keys = [_compact_key(m) for m in members]
+    leaders: list[int | None] = []
+    for i, key in enumerate(keys):
+        leaders.append(None if key is None else next(
+            j for j, other in enumerate(keys[:i + 1]) if other is not None
+            and other[0] == key[0] and _same_tensors(other[1], key[1])))
+    return leaders
 
 
 def _flat_tensors(state, prefix: str = "") -> dict:

@@ -32,55 +32,49 @@ def test_config_trains_dart_with_its_reward_and_planner(path):
     assert config.reason.strip(), f"{path}: no reason for its settings"
 
 
-def test_feedback_configs_differ_from_their_family_config_only_in_the_expert():
-    paths = sorted((ROOT / "configs" / "dart_bootstrap_feedback").glob("*.yaml"))
-    assert paths
+def _variant_pairs(subdir: str, base_subdir: str):
+    """(file name, config, base config) for every ``configs/<subdir>/*.yaml`` and the
+    same-named file of ``configs/<base_subdir>/``; the folder must hold some."""
+    paths = sorted((ROOT / "configs" / subdir).glob("*.yaml"))
+    assert paths, f"no configs under configs/{subdir}"
     for path in paths:
-        fb = load_train_config(filename=str(path))
-        base = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap" / path.name))
+        yield path.name, load_train_config(filename=str(path)), load_train_config(
+            filename=str(ROOT / "configs" / base_subdir / path.name))
+
+
+def test_feedback_configs_differ_from_their_family_config_only_in_the_expert():
+    for name, fb, base in _variant_pairs("dart_bootstrap_feedback", "dart_bootstrap"):
         assert fb.bootstrap.demo_expert == "feedback" and base.bootstrap.demo_expert == "oracle"
         assert fb.bootstrap.demos != base.bootstrap.demos  # demos of another expert
         fb.bootstrap.demo_expert, fb.bootstrap.demos, fb.reason = (
             base.bootstrap.demo_expert, base.bootstrap.demos, base.reason)
-        assert fb == base, path.name
+        assert fb == base, name
 
 
 def test_mpo_configs_differ_from_their_family_config_only_in_the_dgt_and_candidates():
-    paths = sorted((ROOT / "configs" / "dart_bootstrap_mpo").glob("*.yaml"))
-    assert paths
-    for path in paths:
-        mpo = load_train_config(filename=str(path))
-        base = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap" / path.name))
+    for name, mpo, base in _variant_pairs("dart_bootstrap_mpo", "dart_bootstrap"):
         assert mpo.contact_planner.dgt_frame == "part"
         assert mpo.contact_planner.candidates == "object"
         assert mpo.bootstrap.demos != base.bootstrap.demos  # they store the part-frame DGT
         mpo.contact_planner, mpo.bootstrap.demos = base.contact_planner, base.bootstrap.demos
-        assert mpo == base, path.name
+        assert mpo == base, name
 
 
 def test_part_configs_differ_from_their_mpo_config_only_in_the_part_feature():
-    paths = sorted((ROOT / "configs" / "dart_bootstrap_part").glob("*.yaml"))
-    assert paths
-    for path in paths:
-        part = load_train_config(filename=str(path))
-        mpo = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap_mpo" / path.name))
+    for name, part, mpo in _variant_pairs("dart_bootstrap_part", "dart_bootstrap_mpo"):
         assert part.encoder.part_feature and not mpo.encoder.part_feature
         assert part.bootstrap.demos != mpo.bootstrap.demos  # rows with the feature
         part.encoder.part_feature, part.bootstrap.demos = False, mpo.bootstrap.demos
-        assert part == mpo, path.name
+        assert part == mpo, name
 
 
 def test_wide_configs_differ_from_their_part_config_in_width_and_bc_updates_only():
-    paths = sorted((ROOT / "configs" / "dart_bootstrap_wide").glob("*.yaml"))
-    assert paths
-    for path in paths:
-        wide = load_train_config(filename=str(path))
-        part = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap_part" / path.name))
-        assert (wide.dart.hidden, wide.dart.layers) == (512, 4), path.name
-        assert wide.bootstrap.bc_updates == 2 * part.bootstrap.bc_updates, path.name
+    for name, wide, part in _variant_pairs("dart_bootstrap_wide", "dart_bootstrap_part"):
+        assert (wide.dart.hidden, wide.dart.layers) == (512, 4), name
+        assert wide.bootstrap.bc_updates == 2 * part.bootstrap.bc_updates, name
         wide.dart = replace(wide.dart, hidden=part.dart.hidden, layers=part.dart.layers)
         wide.bootstrap = replace(wide.bootstrap, bc_updates=part.bootstrap.bc_updates)
-        assert wide == part, path.name
+        assert wide == part, name
 
 
 def test_bootstrap_demo_expert_is_checked():
