@@ -177,11 +177,13 @@ LONG_SERIES = ("part_more_long", "part_more_long2", "part_more_long_seed1",
 #: action; ``dart_drake/rl/ensemble.py``): ``eval_<name>.json`` and, on validation seeds,
 #: ``val_<name>.json``
 ENSEMBLE_DIR = "ensemble"
-#: LONG_SERIES's ``part_more_long`` recipe with one other setting: ``*_wide`` a wider,
-#: deeper actor and critic (``dart.hidden`` 512, ``dart.layers`` 4; ``_seedN``: training
-#: seed N), ``*_noise3`` demos collected with action noise 0.3 instead of 0.1
+#: a LONG_SERIES recipe (``part_more_long``, ``part_more4_long``) with one other setting:
+#: ``*_wide`` a wider, deeper actor and critic (``dart.hidden`` 512, ``dart.layers`` 4;
+#: ``_seedN``: training seed N), ``*_noise3`` demos collected with action noise 0.3
+#: instead of 0.1
 SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
-                  "part_more_wide_seed3", "part_more_noise3")
+                  "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
+                  "part_more4_wide_seed1")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
 
