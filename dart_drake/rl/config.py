@@ -186,6 +186,10 @@ class BootstrapConfig:
         defaults for this config (``--episodes-per-instance``, ``--action-noise``,
         ``--expert``: ``oracle``, the phase-machine oracle, or ``feedback``, the
         state-feedback expert of ``dart_drake/oracle/feedback.py``).
+      dagger_expert: the expert whose labels the ``dagger`` directories may carry besides
+        ``demo_expert`` ("" = ``demo_expert`` only). ``feedback`` with the oracle's demos:
+        the same stroke control law, its phase re-derived from the state, labels the
+        policy's own states (the phase machine's labels there follow its own timers).
       bc_updates, bc_batch_size: behaviour cloning: denoising-loss (Eq. 10) steps of the
         actor and the LTL encoder on the demos' actions.
       critic_warm_start: ``mc``: regress both critics on the demos' discounted
@@ -214,6 +218,7 @@ class BootstrapConfig:
     demo_episodes_per_instance: int = 10
     demo_action_noise: float = 0.0
     demo_expert: str = "oracle"
+    dagger_expert: str = ""
     bc_updates: int = 2000
     bc_batch_size: int = 256
     critic_warm_start: str = "mc"
@@ -232,6 +237,9 @@ class BootstrapConfig:
         if self.demo_expert not in EXPERTS:
             raise ValueError(f"bootstrap.demo_expert must be one of {list(EXPERTS)}, got "
                              f"{self.demo_expert!r}")
+        if self.dagger_expert not in ("", *EXPERTS):
+            raise ValueError(f"bootstrap.dagger_expert must be '' or one of {list(EXPERTS)}, "
+                             f"got {self.dagger_expert!r}")
         for d in self.dagger:
             if not isinstance(d, str) or not d:
                 raise ValueError(f"bootstrap.dagger entries must be directories, got {d!r}")

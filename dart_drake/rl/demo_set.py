@@ -83,15 +83,17 @@ def load_demos(path: str | list[str], specs: dict, act_dim: int, gamma: float,
     of several (a list: the oracle demos, then DAgger rounds; the manifest returned is
     the first one's, with ``"dagger"``: the others'). ``expect``
     (``demos.demo_settings`` of the run) must match every manifest's stored-form
-    settings (family, encoder): features of another PointNet would be meaningless."""
+    settings (family, encoder): features of another PointNet would be meaningless. The
+    first directory's expert must be ``expect["expert"]``; the others' that or
+    ``expect["dagger_expert"]`` when given (``bootstrap.dagger_expert``)."""
     from dart_drake.rl.demos import load_shards
 
     paths = [path] if isinstance(path, str) else list(path)
     if not paths:
         raise ValueError("load_demos needs at least one demo directory")
     loaded = [load_shards(p) for p in paths]
-    for p, (manifest, _) in zip(paths, loaded, strict=True):
-        _check_manifest(p, manifest, expect)
+    for i, (p, (manifest, _)) in enumerate(zip(paths, loaded, strict=True)):
+        _check_manifest(p, manifest, expect, dagger=i > 0)
     shards = [sh for _, part in loaded for sh in part]
     manifest = {**loaded[0][0], "dagger": [m for m, _ in loaded[1:]]}
     if not shards:
@@ -99,7 +101,8 @@ def load_demos(path: str | list[str], specs: dict, act_dim: int, gamma: float,
     return _demo_set(paths[0], shards, specs, act_dim, gamma), manifest
 
 
-def _check_manifest(path: str, manifest: dict, expect: dict | None) -> None:
+def _check_manifest(path: str, manifest: dict, expect: dict | None, dagger: bool = False
+                    ) -> None:
     if expect is not None:
         got = manifest["settings"]
         for key in ("family", "encoder"):
@@ -107,10 +110,17 @@ def _check_manifest(path: str, manifest: dict, expect: dict | None) -> None:
                 raise ValueError(f"demos {path}: {key} {got[key]!r} differs from the run's "
                                  f"{expect[key]!r}; collect them with this config")
         # demos and DAgger labels of the other expert would mix two control laws
+        # unless the run names a second expert for its DAgger rounds
         got_expert = manifest.get("expert", got.get("expert", "oracle"))
-        if got_expert != expect.get("expert", "oracle"):
+        allowed = [expect.get("expert", "oracle")]
+        if dagger and expect.get("dagger_expert"):
+            allowed.append(expect["dagger_expert"])
+        if got_expert not in allowed:
             raise ValueError(f"demos {path}: labelled by the {got_expert!r} expert, the run's "
-                             f"bootstrap.demo_expert is {expect.get('expert', 'oracle')!r}")
+                             f"bootstrap.demo_expert is {allowed[0]!r}"
+                             + (f" (its dagger_expert {allowed[1]!r})" if len(allowed) > 1
+                                else " (bootstrap.dagger_expert admits another for the "
+                                     "DAgger rounds)"))
         # the stored rewards feed the critic's warm start: they must be the run's
         if got["env"].get("reward") != expect["env"]["reward"]:
             raise ValueError(f"demos {path}: reward {got['env'].get('reward')!r} differs from "

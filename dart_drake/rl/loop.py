@@ -164,7 +164,8 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
 
         demos, manifest = load_demos([config.bootstrap.demos, *config.bootstrap.dagger],
                                      specs, ACTION_SIZE, config.dart.gamma,
-                                     demo_settings(config))
+                                     {**demo_settings(config),
+                                      "dagger_expert": config.bootstrap.dagger_expert})
         print(f"demos: {len(demos)} transitions, {len(demos.episodes)} episodes "
               f"(privileged oracle) from {config.bootstrap.demos}"
               + (f" + {len(config.bootstrap.dagger)} DAgger round(s)"

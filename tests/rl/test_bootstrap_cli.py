@@ -116,6 +116,15 @@ def test_collect_train_resume_evaluate(tmp_path):
     fm = json.loads((fb / "manifest.json").read_text())
     assert fm["expert"] == "feedback" and fm["shards"][0]["expert"] == "feedback"
     assert manifest["expert"] == "oracle"
+    # its labels join the oracle's demos as a DAgger round only when the run names it
+    specs = {k: (v.shape[1:], v.dtype) for k, v in _stored_specs(demos).items()}
+    with pytest.raises(ValueError, match="labelled by the 'feedback' expert.*dagger_expert"):
+        load_demos([str(demos), str(fb)], specs, 26, 0.99, expect=demo_settings(config))
+    mixed = {**demo_settings(config), "dagger_expert": "feedback"}
+    fb_too, _ = load_demos([str(demos), str(fb)], specs, 26, 0.99, expect=mixed)
+    assert len(fb_too) == manifest["transitions"] + fm["transitions"]
+    with pytest.raises(ValueError, match="labelled by the 'feedback' expert"):  # not first
+        load_demos([str(fb), str(demos)], specs, 26, 0.99, expect=mixed)
     bad = _collect(tmp_path / "x", "--policy", str(tmp_path / "missing.pt"))
     assert bad.returncode == 2 and "missing.pt" in bad.stderr
 

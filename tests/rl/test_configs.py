@@ -77,12 +77,23 @@ def test_wide_configs_differ_from_their_part_config_in_width_and_bc_updates_only
         assert wide == part, name
 
 
+def test_wide_dagger_configs_differ_from_their_wide_config_in_the_dagger_expert_only():
+    for name, dag, wide in _variant_pairs("dart_bootstrap_wide_dagger", "dart_bootstrap_wide"):
+        assert (dag.bootstrap.dagger_expert, wide.bootstrap.dagger_expert) == ("feedback", ""), name
+        assert dag.bootstrap.demo_expert == "oracle", name
+        dag.bootstrap = replace(dag.bootstrap, dagger_expert="")
+        assert dag == wide, name
+
+
 def test_bootstrap_demo_expert_is_checked():
     from dart_drake.rl.config import BootstrapConfig
 
     msg = r"demo_expert must be one of \['oracle', 'feedback'\], got 'phase'"
     with pytest.raises(ValueError, match=msg):
         BootstrapConfig(demo_expert="phase")
+    with pytest.raises(ValueError, match=r"dagger_expert must be '' or one of .*got 'phase'"):
+        BootstrapConfig(dagger_expert="phase")
+    assert BootstrapConfig(dagger_expert="feedback").dagger_expert == "feedback"
 
 
 def test_training_configs_load_without_torch():
