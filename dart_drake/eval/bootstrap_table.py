@@ -183,7 +183,7 @@ ENSEMBLE_DIR = "ensemble"
 #: instead of 0.1
 SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
                   "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
-                  "part_more4_wide_seed1")
+                  "part_more4_wide_seed1", "part_more_wide_dagger1")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
 
