@@ -1,7 +1,9 @@
 # dart_bootstrap on Toilet, Laptop's wide recipe (PRIVILEGED demos):
 # configs/dart_bootstrap_part/toilet.yaml with a 512 x 4 actor and critics and 40000 BC
 # updates (results/bootstrap.md item 18; results/train/dart_bootstrap_toilet/
-# part_more_wide/). Its demos are that config's (runs/demos_part/toilet, 20 per instance),
+# part_more_wide/). On Toilet the 256 x 3 network at 40000 updates does better (item 20,
+# toilet/part_more_long/: configs/dart_bootstrap_part/toilet.yaml with bc_updates 40000).
+# Its demos are that config's (runs/demos_part/toilet, 20 per instance),
 # with 20 more per instance as a second set (40 per instance, as ../part_more/):
 #   python scripts/collect_demos.py --config configs/dart_bootstrap_wide/toilet.yaml --seed 0 --out runs/demos_part/toilet --workers 2
 #   python scripts/collect_demos.py --config configs/dart_bootstrap_wide/toilet.yaml --seed 20 --episodes-per-instance 20 --out runs/demos_part_extra/toilet --workers 2
