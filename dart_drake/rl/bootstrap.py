@@ -17,7 +17,8 @@ run finds them done in its checkpoint):
    the same loss the online phase uses) on the oracle's actions (the labels: with
    ``collect_demos.py --action-noise`` the executed actions were disturbed, the labels
    are the oracle's corrections; the critic learns from the executed ones); the LTL
-   encoder steps with it (``bootstrap/bc_loss``).
+   encoder steps with it (``bootstrap/bc_loss``). With ``bc_ema`` the BC ends on an
+   exponential moving average of its weights (the last iterate kept beside it).
 3. **Critic warm start**, ``mc`` (default): both critics regress the discounted
    Monte-Carlo return G_t = Σ_k γ^k r_{t+k} of the demo transitions; the target critic
    is then a copy. Why not TD with the actor fixed: the kept episodes all *terminate*
@@ -132,12 +133,26 @@ def load_demo_mpo(demos: DemoSet, state: dict | None) -> None:
 
 
 # ---- phases 2-3: behaviour cloning, critic warm start ----------------------------------
+def bc_weights(agent: Dart) -> list[torch.Tensor]:
+    """The parameters BC steps: the actor's and the encoder's trainable ones."""
+    enc = agent.encoder.trainable_parameters() if agent.encoder_opt is not None else []
+    return [*agent.actor.parameters(), *enc]
+
+
 def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
                 rng: np.random.Generator, log: LogFn | None = None,
-                log_every: int = 100) -> dict:
-    """``updates`` steps of the denoising loss on the demos' actions (actor + encoder)."""
+                log_every: int = 100, ema: float = 0.0,
+                on_raw: Callable[[], None] | None = None) -> dict:
+    """``updates`` steps of the denoising loss on the demos' actions (actor + encoder).
+
+    ``ema`` > 0 (``BootstrapConfig.bc_ema``) keeps an exponential moving average of
+    :func:`bc_weights` (decay ``min(ema, (1 + k) / (10 + k))`` after update k) and ends
+    with the agent on it; ``on_raw`` is called just before, with the last iterate in
+    place (the loop saves it as ``bc_policy_raw.pt``)."""
     window, losses = [], []
     agent.nets.train()
+    params = bc_weights(agent)
+    shadow = [p.detach().clone() for p in params] if ema > 0 and updates else None
     for k in range(updates):
         b = demos.sample(batch_size, rng)
         o = agent.encoder(to_tensors(b["obs"], agent.device_))
@@ -152,12 +167,22 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
         _clip_step(agent.actor_opt, list(agent.actor.parameters()), agent.config.grad_clip)
         _clip_step(agent.encoder_opt, agent.encoder.trainable_parameters(),
                    agent.config.grad_clip)
+        if shadow is not None:
+            with torch.no_grad():
+                torch._foreach_lerp_(shadow, [p.detach() for p in params],
+                                     1.0 - min(ema, (1.0 + k) / (10.0 + k)))
         window.append(float(loss.detach()))
         if (k + 1) % log_every == 0 or k + 1 == updates:
             losses.append(float(np.mean(window)))
             if log is not None:
                 log({"bootstrap/bc_loss": losses[-1], "bootstrap/bc_updates": float(k + 1)})
             window = []
+    if shadow is not None:
+        if on_raw is not None:
+            on_raw()
+        with torch.no_grad():
+            for p, avg in zip(params, shadow, strict=True):
+                p.copy_(avg)
     return {"bootstrap/bc_loss": losses[-1]} if losses else {}
 
 
@@ -197,15 +222,16 @@ def critic_warm_start(agent: Dart, demos: DemoSet, updates: int, batch_size: int
 
 
 def run_bootstrap(agent: Dart, demos: DemoSet, config, rng: np.random.Generator,
-                  planner: ContactPlanner | None = None, log: LogFn | None = None) -> dict:
+                  planner: ContactPlanner | None = None, log: LogFn | None = None,
+                  on_raw: Callable[[], None] | None = None) -> dict:
     """Phases 1-3 of the module docstring with ``config`` (a BootstrapConfig); returns
-    their final metrics."""
+    their final metrics. ``on_raw``: :func:`bc_pretrain`'s (with ``config.bc_ema``)."""
     out = {"bootstrap/demo_transitions": float(len(demos)),
            "bootstrap/demo_episodes": float(len(demos.episodes))}
     if planner is not None:
         out.update(pretrain_planner(planner, demos, config.planner_rounds))
     out.update(bc_pretrain(agent, demos, config.bc_updates, config.bc_batch_size, rng, log,
-                           config.log_every))
+                           config.log_every, config.bc_ema, on_raw))
     if config.critic_warm_start == "mc":
         out.update(critic_warm_start(agent, demos, config.critic_updates,
                                      config.bc_batch_size, rng, log, config.log_every))
@@ -242,7 +268,7 @@ def mixed_train_step(agent: Dart, buffer: ReplayBuffer, demos: DemoSet, batch_si
 
 def bootstrap_phases(agent: Dart, demos: DemoSet, manifest: dict, config, out,
                      rng: np.random.Generator, planner: ContactPlanner | None,
-                     log: LogFn) -> dict:
+                     log: LogFn, on_raw: Callable[[], None] | None = None) -> dict:
     """The whole pre-online part of a ``dart_bootstrap`` run (``config``: TrainConfig):
     :func:`run_bootstrap`, then the BC-only evaluation when ``eval_after_bc``. Writes
     ``OUT/bootstrap.json`` (privileged: true, the demos' manifest summary, the metrics);
@@ -254,7 +280,7 @@ def bootstrap_phases(agent: Dart, demos: DemoSet, manifest: dict, config, out,
     from dart_drake.rl.evaluation import evaluate_policy
 
     b, t0 = config.bootstrap, time.perf_counter()
-    metrics = run_bootstrap(agent, demos, b, rng, planner, log)
+    metrics = run_bootstrap(agent, demos, b, rng, planner, log, on_raw)
     metrics["bootstrap/wall_s"] = time.perf_counter() - t0
     metrics["bootstrap/oracle_env_steps"] = float(manifest.get("oracle_env_steps",
                                                                len(demos)))

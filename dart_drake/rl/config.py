@@ -192,6 +192,11 @@ class BootstrapConfig:
         policy's own states (the phase machine's labels there follow its own timers).
       bc_updates, bc_batch_size: behaviour cloning: denoising-loss (Eq. 10) steps of the
         actor and the LTL encoder on the demos' actions.
+      bc_ema: decay of an exponential moving average of the BC weights (actor and
+        trainable encoder; 0 = off, the last iterate). With it the BC ends on the
+        average (what ``bc_policy.pt``, the critic warm start and the online phase
+        use; warm-up ``min(bc_ema, (1 + k) / (10 + k))`` at update k), and the last
+        iterate is kept as ``checkpoints/bc_policy_raw.pt``.
       critic_warm_start: ``mc``: regress both critics on the demos' discounted
         Monte-Carlo returns (rl/bootstrap.py says why not TD); ``none``.
       critic_updates: steps of the critic warm start.
@@ -221,6 +226,7 @@ class BootstrapConfig:
     dagger_expert: str = ""
     bc_updates: int = 2000
     bc_batch_size: int = 256
+    bc_ema: float = 0.0
     critic_warm_start: str = "mc"
     critic_updates: int = 500
     planner_rounds: int = 5
@@ -247,6 +253,8 @@ class BootstrapConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"bootstrap.{name} must be an int >= 0, got {v!r}")
+        if isinstance(self.bc_ema, bool) or not 0.0 <= self.bc_ema < 1.0:
+            raise ValueError(f"bootstrap.bc_ema must be in [0, 1), got {self.bc_ema!r}")
         if not self.demo_action_noise >= 0:
             raise ValueError(f"bootstrap.demo_action_noise must be >= 0, got "
                              f"{self.demo_action_noise!r}")

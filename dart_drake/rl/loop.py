@@ -10,7 +10,9 @@ A run directory holds ``config.yaml`` (what ran), ``commit.txt``, ``metrics.csv`
 form: env_steps, wall_s, name, value), ``tb/`` (TensorBoard), ``checkpoints/last.pt``
 (networks, optimizers, RNG states, counters, config, commit; buffer if
 ``save_buffer``), ``checkpoints/bc_policy.pt`` in a ``dart_bootstrap`` run (the policy
-after behaviour cloning, networks only, before any online update), and ``eval/`` JSONs.
+after behaviour cloning, networks only, before any online update; with
+``bootstrap.bc_ema`` also ``bc_policy_raw.pt``, BC's last iterate, the critic untrained),
+and ``eval/`` JSONs.
 Checkpoints are written to a temporary file and renamed (atomic), every
 ``checkpoint_every`` env steps, at the end and on SIGINT/SIGTERM.
 ``resume=True`` continues from ``checkpoints/last.pt``: the workers restart with fresh
@@ -174,7 +176,9 @@ def train(config: TrainConfig, out: str | Path, resume: bool = False,
             t_boot = time.perf_counter()
             boot_state = boot.bootstrap_phases(
                 agent, demos, manifest, config, out, rng, planner,
-                lambda m: log.write(0, time.perf_counter() - t_boot, m))
+                lambda m: log.write(0, time.perf_counter() - t_boot, m),
+                lambda: save_policy(agent, config, out / "checkpoints" / "bc_policy_raw.pt",
+                                    planner))
             fresh_boot = True
             # BC alone, kept: the loop's checkpoints overwrite it with the online agent
             save_policy(agent, config, out / "checkpoints" / "bc_policy.pt", planner)

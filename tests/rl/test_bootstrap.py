@@ -56,6 +56,41 @@ def test_bc_moves_the_actor_to_the_demo_actions_and_mc_fits_the_returns():
     torch.testing.assert_close(q1, qt)  # the target is a copy after the warm start
 
 
+def _bc_weights(agent):
+    from dart_drake.rl.bootstrap import bc_weights
+
+    return [p.detach().clone() for p in bc_weights(agent)]
+
+
+def test_bc_ema_averages_the_iterates_and_keeps_the_last_one_for_on_raw():
+    """Two plain BC steps give the iterates w1, w2; the EMA run from the same seeds ends
+    on the warm-up average of (w0, w1, w2) computed here by hand, and ``on_raw`` sees w2
+    (the average changes nothing of the training trajectory)."""
+    def run(ema, steps):
+        torch.manual_seed(0)
+        agent = tiny_agent(seed=0)
+        demos, rng = _demos(agent), np.random.default_rng(3)
+        seen = {}
+        w0 = _bc_weights(agent)
+        ws = []
+        for n in steps:
+            bc_pretrain(agent, demos, n, 16, rng, ema=ema,
+                        on_raw=lambda: seen.setdefault("raw", _bc_weights(agent)))
+            ws.append(_bc_weights(agent))
+        return w0, ws, seen.get("raw")
+
+    w0, (w1, w2), raw = run(0.0, [1, 1])
+    assert raw is None  # no average, no second checkpoint
+    _, (avg,), raw = run(0.99, [2])
+    for a, b in zip(raw, w2, strict=True):
+        torch.testing.assert_close(a, b)
+    d0, d1 = 0.1, 2.0 / 11.0  # min(0.99, (1 + k) / (10 + k)) at k = 0, 1
+    for a, x0, x1, x2 in zip(avg, w0, w1, w2, strict=True):
+        s1 = d0 * x0 + (1 - d0) * x1
+        torch.testing.assert_close(a, d1 * s1 + (1 - d1) * x2)
+    assert max(float((a - b).abs().max()) for a, b in zip(avg, w2, strict=True)) > 1e-6
+
+
 def test_mixed_step_improves_online_rows_only():
     torch.manual_seed(0)
     agent = tiny_agent(seed=0, action_steps=5, action_lr=0.1)
@@ -120,6 +155,8 @@ def test_bootstrap_off_by_default_and_validated():
         BootstrapConfig(critic_only_updates=-1)
     with pytest.raises(ValueError, match="critic_warm_start"):
         BootstrapConfig(critic_warm_start="td")
+    with pytest.raises(ValueError, match="bc_ema.*1.0"):
+        BootstrapConfig(bc_ema=1.0)
 
 
 class _EchoEnv(gym.Env):
