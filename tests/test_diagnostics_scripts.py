@@ -94,3 +94,29 @@ def test_planner_mpo_gap_is_zero_for_one_planner_twice_and_not_for_two():
     assert 0.3 < abs(frame["mpo_a"][0]) < 2.0  # a point in front of the robot, in metres
     (other,) = _mpo_gap("part_more_long", "part_more_long_seed1")["frames"]
     assert other["mpo_a"] == frame["mpo_a"] and other["gap_m"] > 0.01  # centimetres apart
+
+
+def test_weights_diff_finds_the_changed_module(tmp_path):
+    import json
+
+    import torch
+
+    a = {"actor.w": torch.zeros(2, 3), "encoder.w": torch.ones(4), "critic.b": torch.zeros(1)}
+    b = {k: v.clone() for k, v in a.items()}
+    b["encoder.w"][2] += 0.25
+    for name, mods in (("a.pt", a), ("b.pt", b)):
+        torch.save({"agent": {"modules": mods}}, tmp_path / name)
+    script = ROOT / "scripts" / "diagnostics" / "weights_diff.py"
+    res = subprocess.run([sys.executable, str(script), str(tmp_path / "a.pt"),
+                          str(tmp_path / "b.pt")], capture_output=True, text=True,
+                         timeout=120, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    rows = {r["module"]: r for r in map(json.loads, res.stdout.splitlines())}
+    assert rows["actor"]["max_abs_diff"] == 0.0 and rows["critic"]["max_abs_diff"] == 0.0
+    assert rows["encoder"] == {"module": "encoder", "tensors": 1, "max_abs_diff": 0.25}
+    b["actor.w"] = torch.zeros(3, 2)
+    torch.save({"agent": {"modules": b}}, tmp_path / "b.pt")
+    res = subprocess.run([sys.executable, str(script), str(tmp_path / "a.pt"),
+                          str(tmp_path / "b.pt")], capture_output=True, text=True,
+                         timeout=120, cwd=ROOT)
+    assert res.returncode != 0 and "actor.w" in res.stderr
