@@ -167,7 +167,7 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
         _clip_step(agent.actor_opt, list(agent.actor.parameters()), agent.config.grad_clip)
         _clip_step(agent.encoder_opt, agent.encoder.trainable_parameters(),
                    agent.config.grad_clip)
-        if shadow is not None:
+        if shadow is not None:  # the op torch.optim.swa_utils' EMA helper uses
             with torch.no_grad():
                 torch._foreach_lerp_(shadow, [p.detach() for p in params],
                                      1.0 - min(ema, (1.0 + k) / (10.0 + k)))
