@@ -183,11 +183,13 @@ ENSEMBLE_DIR = "ensemble"
 #: instead of 0.1, ``*_dagger1`` one DAgger round labelled by a second expert,
 #: ``*_wide_short`` the wide network at the DEMO_SERIES folder's 20000 updates, ``*_ema``
 #: the named recipe with ``bootstrap.bc_ema`` 0.9999 (``bc_policy``: the weights' moving
-#: average; ``bc_policy_raw``, where kept: the same run's last iterate)
+#: average; ``bc_policy_raw``, where kept: the same run's last iterate; ``_seedN``: training
+#: seed N)
 SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
                   "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
                   "part_more4_wide_seed1", "part_more_wide_dagger1", "part_more_wide_short",
-                  "part_more_long_ema", "part_more_wide_seed1_ema", "part_more4_long_ema")
+                  "part_more_long_ema", "part_more_wide_seed1_ema", "part_more4_long_ema",
+                  "part_more4_long_ema_seed1")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
 
