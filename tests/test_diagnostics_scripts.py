@@ -101,11 +101,13 @@ def test_weights_diff_finds_the_changed_module(tmp_path):
 
     import torch
 
+    from dart_drake.rl.loop import CKPT_FORMAT
+
     a = {"actor.w": torch.zeros(2, 3), "encoder.w": torch.ones(4), "critic.b": torch.zeros(1)}
     b = {k: v.clone() for k, v in a.items()}
     b["encoder.w"][2] += 0.25
     for name, mods in (("a.pt", a), ("b.pt", b)):
-        torch.save({"agent": {"modules": mods}}, tmp_path / name)
+        torch.save({"format": CKPT_FORMAT, "agent": {"modules": mods}}, tmp_path / name)
     script = ROOT / "scripts" / "diagnostics" / "weights_diff.py"
     res = subprocess.run([sys.executable, str(script), str(tmp_path / "a.pt"),
                           str(tmp_path / "b.pt")], capture_output=True, text=True,
@@ -115,7 +117,7 @@ def test_weights_diff_finds_the_changed_module(tmp_path):
     assert rows["actor"]["max_abs_diff"] == 0.0 and rows["critic"]["max_abs_diff"] == 0.0
     assert rows["encoder"] == {"module": "encoder", "tensors": 1, "max_abs_diff": 0.25}
     b["actor.w"] = torch.zeros(3, 2)
-    torch.save({"agent": {"modules": b}}, tmp_path / "b.pt")
+    torch.save({"format": CKPT_FORMAT, "agent": {"modules": b}}, tmp_path / "b.pt")
     res = subprocess.run([sys.executable, str(script), str(tmp_path / "a.pt"),
                           str(tmp_path / "b.pt")], capture_output=True, text=True,
                          timeout=120, cwd=ROOT)

@@ -153,6 +153,7 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
     agent.nets.train()
     params = bc_weights(agent)
     shadow = [p.detach().clone() for p in params] if ema > 0 and updates else None
+    current = [p.detach() for p in params]  # views: the optimizers step them in place
     for k in range(updates):
         b = demos.sample(batch_size, rng)
         o = agent.encoder(to_tensors(b["obs"], agent.device_))
@@ -169,8 +170,7 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
                    agent.config.grad_clip)
         if shadow is not None:  # the op torch.optim.swa_utils' EMA helper uses
             with torch.no_grad():
-                torch._foreach_lerp_(shadow, [p.detach() for p in params],
-                                     1.0 - min(ema, (1.0 + k) / (10.0 + k)))
+                torch._foreach_lerp_(shadow, current, 1.0 - min(ema, (1.0 + k) / (10.0 + k)))
         window.append(float(loss.detach()))
         if (k + 1) % log_every == 0 or k + 1 == updates:
             losses.append(float(np.mean(window)))

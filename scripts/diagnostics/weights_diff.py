@@ -18,16 +18,14 @@ from pathlib import Path
 
 import torch
 
+from dart_drake.rl.loop import load_run_checkpoint
+
 PREFIXES = ("actor.", "encoder.", "critic.", "critic_target.")
 
 
 def modules(path: Path) -> dict[str, torch.Tensor]:
     """The ``agent.modules`` state dict of a policy checkpoint (``save_policy``)."""
-    ckpt = torch.load(path, map_location="cpu", weights_only=False)
-    try:
-        return ckpt["agent"]["modules"]
-    except (KeyError, TypeError):
-        raise ValueError(f"{path} is not a policy checkpoint (no agent.modules)") from None
+    return load_run_checkpoint(path)["agent"]["modules"]
 
 
 def weights_diff(a: dict[str, torch.Tensor], b: dict[str, torch.Tensor]) -> list[dict]:
