@@ -27,7 +27,7 @@ from tqdm import tqdm
 
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
 from dart_drake.rl.ensemble import load_policy
-from dart_drake.rl.evaluation import evaluate_policy, set_eval_sigma, success_table
+from dart_drake.rl.evaluation import evaluate_policy, set_eval_exec, set_eval_sigma, success_table
 from dart_drake.rl.loop import load_planner, save_untrained
 from dart_drake.rl.parallel_eval import evaluate_parallel
 from dart_drake.rl.replay import record_replay
@@ -64,6 +64,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="σ of the actor's reverse chain (default: the checkpoint's "
                         "deploy_sigma, the paper's 0; 1 = the exploration noise); "
                         "seeded either way")
+    p.add_argument("--action-exec", type=int, default=None, metavar="N",
+                   help="a policy with action chunks (dart.action_horizon > 1): execute N "
+                        "actions of each chunk before sampling the next (1..horizon; "
+                        "default: the checkpoint's dart.action_exec)")
     p.add_argument("--no-progress", action="store_true",
                    help="no tqdm bar; print one line per episode instead (for logs)")
     p.add_argument("--test", action="store_true",
@@ -93,6 +97,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as e:
         p.error(str(e))
     set_eval_sigma(agent, args.sigma)
+    try:
+        set_eval_exec(agent, args.action_exec)
+    except ValueError as e:
+        p.error(f"--action-exec: {e}")
     config = config if args.test else config_ck
     planner = load_planner(args.checkpoint[0])
     checkpoint = args.checkpoint[0] if len(args.checkpoint) == 1 else args.checkpoint
@@ -104,6 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     report = {"checkpoint": checkpoint, "family": config.env.family, "seed": seed,
               "episodes_per_instance": args.episodes_per_instance,
               "sigma": agent.config.deploy_sigma,
+              "action_horizon": int(getattr(agent.config, "action_horizon", 1)),
+              "action_exec": int(getattr(agent.config, "action_exec", 1)),
               "in_diagram": bool(args.in_diagram), "planner": planner is not None,
               "command": " ".join(["python", "scripts/evaluate.py", *(argv or sys.argv[1:])]),
               "splits": {}}
@@ -132,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
         results = evaluate_parallel(checkpoint, config.env, chosen,
                                     args.episodes_per_instance, seed, args.workers,
                                     args.device, args.in_diagram, args.record_actions,
-                                    progress, args.sigma)
+                                    progress, args.sigma, args.action_exec)
     else:
         results = {split: evaluate_policy(
             agent, config.env, split, args.episodes_per_instance, seed, instances=ids,

@@ -22,6 +22,10 @@ set: ``DartEnv.reset`` calls it). A second update at offset 0 copies ``next`` in
 reward's action input, as the gym path's reward scores the step's own action). The
 episode seed is a numeric parameter of the context (:meth:`set_episode_seed`): sampling
 derives from the context, nothing is kept on ``self``.
+
+A policy with action chunks (``DartConfig.action_exec`` m > 1) samples a chunk at steps 0,
+m, 2m, … into the ``chunk`` state (its first m actions) and takes each step's action from
+it, as ``rl/evaluation.seeded_actor`` does on the gym path.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
-from dart_drake.rl.evaluation import action_seed
+from dart_drake.rl.evaluation import action_exec, action_seed
 from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD
 
 #: How long before the end of a control step the policy samples the next action (s).
@@ -41,8 +45,9 @@ class PolicySystem(LeafSystem):
     """Input ``observations`` (abstract dict of ObservationSystem); outputs ``actions``
     (the action for the current / coming control step, state ``next``) and
     ``held_action`` (the action in force over the current step, state ``applied``);
-    numeric parameter ``episode_seed`` (1). ``agent``: a :class:`dart_drake.rl.dart.Dart`
-    (or anything with ``select_action(obs, deterministic, seed)``)."""
+    numeric parameter ``episode_seed`` (1); with chunks (m = ``action_exec`` > 1) the
+    state ``chunk`` (m · 26). ``agent``: a :class:`dart_drake.rl.dart.Dart` (or anything
+    with ``select_action(obs, deterministic, seed)``; with chunks ``select_chunk``)."""
 
     def __init__(self, agent, deterministic: bool = True,
                  period: float = CONTROL_PERIOD) -> None:
@@ -57,6 +62,9 @@ class PolicySystem(LeafSystem):
         self._seed_index = self.DeclareNumericParameter(BasicVector([0.0]))
         self._next = self.DeclareDiscreteState(ACTION_SIZE)
         self._applied = self.DeclareDiscreteState(ACTION_SIZE)
+        self._exec = action_exec(agent)
+        self._chunk = self.DeclareDiscreteState(self._exec * ACTION_SIZE) \
+            if self._exec > 1 else None
         self.DeclarePeriodicDiscreteUpdateEvent(period, period - EPS, self._sample_next)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._apply)
         self.DeclareStateOutputPort("actions", self._next)
@@ -74,22 +82,40 @@ class PolicySystem(LeafSystem):
         """The control step whose start is nearest the context time."""
         return int(round(context.get_time() / self._period))
 
-    def _action(self, context: Context, step: int) -> np.ndarray:
+    def _action(self, context: Context, step: int) -> tuple[np.ndarray, np.ndarray | None]:
+        """The action of control step ``step``, and the new ``chunk`` state when this
+        step samples one (None otherwise)."""
+        m = self._exec
+        if m > 1 and step % m:
+            chunk = context.get_discrete_state(self._chunk).get_value()
+            return chunk.reshape(m, ACTION_SIZE)[step % m].copy(), None
         obs = self._obs_port.Eval(context)
         seed = action_seed(self.episode_seed(context), step)
-        action = self._agent.select_action(obs, deterministic=self._deterministic, seed=seed)
+        if m == 1:
+            action = self._agent.select_action(obs, deterministic=self._deterministic,
+                                               seed=seed)
+            chunk = None
+        else:
+            chunk = np.asarray(self._agent.select_chunk(
+                obs, deterministic=self._deterministic, seed=seed), float)[:m]
+            action, chunk = chunk[0], np.clip(chunk, -1.0, 1.0).reshape(-1)
         # clipped to [-1, 1] as DartEnv.step clips the gym path's actions
-        return np.clip(np.asarray(action, float).reshape(ACTION_SIZE), -1.0, 1.0)
+        return np.clip(np.asarray(action, float).reshape(ACTION_SIZE), -1.0, 1.0), chunk
 
     def start_episode(self, context: Context) -> np.ndarray:
         """Sample the action of the control step at the context time (t = 0 after a
         reset) into ``next``; call it once the episode's seed and MPO are set."""
-        action = self._action(context, self.step_index(context))
+        action, chunk = self._action(context, self.step_index(context))
         context.get_mutable_discrete_state(self._next).SetFromVector(action)
+        if chunk is not None:
+            context.get_mutable_discrete_state(self._chunk).SetFromVector(chunk)
         return action
 
     def _sample_next(self, context: Context, discrete_state: DiscreteValues) -> None:
-        discrete_state.set_value(self._next, self._action(context, self.step_index(context)))
+        action, chunk = self._action(context, self.step_index(context))
+        discrete_state.set_value(self._next, action)
+        if chunk is not None:
+            discrete_state.set_value(self._chunk, chunk)
 
     def _apply(self, context: Context, discrete_state: DiscreteValues) -> None:
         discrete_state.set_value(self._applied,

@@ -14,7 +14,9 @@ run finds them done in its checkpoint):
    rewards keep the r_MPR of the collection-time (initial) planner's MPO: a small
    shaping term, not recomputed.
 2. **Behaviour cloning**: ``bc_updates`` steps of the actor's denoising loss (Eq. 10,
-   the same loss the online phase uses) on the oracle's actions (the labels: with
+   the same loss the online phase uses) on the oracle's actions (with
+   ``dart.action_horizon`` H > 1 on chunks: each row's and its episode's next H − 1
+   labels, ``DemoSet.chunk_labels``) (the labels: with
    ``collect_demos.py --action-noise`` the executed actions were disturbed, the labels
    are the oracle's corrections; the critic learns from the executed ones); the LTL
    encoder steps with it (``bootstrap/bc_loss``). With ``bc_ema`` the BC ends on an
@@ -157,8 +159,10 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
     for k in range(updates):
         b = demos.sample(batch_size, rng)
         o = agent.encoder(to_tensors(b["obs"], agent.device_))
-        act = torch.as_tensor(b["policy_actions"], dtype=torch.float32,
-                              device=agent.device_)
+        horizon = agent.config.action_horizon
+        labels = b["policy_actions"] if horizon == 1 else demos.chunk_labels(b["index"],
+                                                                            horizon)
+        act = torch.as_tensor(labels, dtype=torch.float32, device=agent.device_)
         loss = agent.actor.loss(act, o if agent.encoder_opt is not None else o.detach(),
                                 agent.generator)
         agent.actor_opt.zero_grad(set_to_none=True)

@@ -116,6 +116,13 @@ class DartConfig:
         (the LTL encoder, and PointNet when fine-tuned). True: the paper's joint training.
         False: the encoder learns from the denoising loss only (``dart_bootstrap``: keeps
         the features that behaviour cloning fitted; docs/rl.md).
+      action_horizon: H, the actions the actor predicts per sample: the current control
+        step's and the next H − 1 (action chunking, as Diffusion Policy does; behaviour
+        cloning only: its labels are the demo episode's next H actions, the last one
+        repeated past the episode's end). 1: one action, the paper's.
+      action_exec: how many of a chunk's actions an episode executes before the actor
+        samples again (1 ≤ action_exec ≤ action_horizon; ``rl/evaluation.seeded_actor``,
+        ``systems/policy_system.PolicySystem``). 1: re-plan every control step.
       seed: seed of the learner's torch generator (noise of updates and exploration).
     """
 
@@ -137,13 +144,15 @@ class DartConfig:
     explore_sigma: float = 1.0
     deploy_sigma: float = 0.0
     critic_encoder_grad: bool = True
+    action_horizon: int = 1
+    action_exec: int = 1
     seed: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.critic_encoder_grad, bool):
             raise ValueError(f"critic_encoder_grad must be true or false, got "
                              f"{self.critic_encoder_grad!r}")
-        for name in ("hidden", "layers", "diffusion_steps"):
+        for name in ("hidden", "layers", "diffusion_steps", "action_horizon", "action_exec"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ValueError(f"{name} must be a positive int, got {v!r}")
@@ -164,6 +173,9 @@ class DartConfig:
         if self.prediction not in ("epsilon", "sample"):
             raise ValueError(f"prediction must be 'epsilon' or 'sample', got "
                              f"{self.prediction!r}")
+        if self.action_exec > self.action_horizon:
+            raise ValueError(f"action_exec ({self.action_exec}) must be <= action_horizon "
+                             f"({self.action_horizon}): a chunk holds action_horizon actions")
 
 
 CRITIC_WARM_STARTS = ("mc", "none")
@@ -346,6 +358,12 @@ class TrainConfig:
                 or self.env_steps < 1:
             raise ValueError(f"env_steps must be a positive int (0 only with bootstrap."
                              f"enabled: the bootstrap phases alone), got {self.env_steps!r}")
+        if self.dart.action_horizon > 1 and not (self.env_steps == 0
+                                                 and self.bootstrap.enabled):
+            raise ValueError(f"dart.action_horizon {self.dart.action_horizon} (action chunks) "
+                             "is for behaviour cloning only: it needs bootstrap.enabled and "
+                             f"env_steps 0 (train.py --steps 0), got env_steps "
+                             f"{self.env_steps!r}")
         for name in ("workers", "batch_size", "buffer_capacity", "torch_threads",
                      "eval_episodes_per_instance", "checkpoint_every", "log_every"):
             v = getattr(self, name)

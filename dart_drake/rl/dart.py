@@ -18,7 +18,15 @@ One :meth:`Dart.update` on a replay batch, in DIPO's order:
 ``update(batch, actor_step=False)`` runs 2 and 5 only (``rl/bootstrap.py``'s critic-only
 start of the online phase).
 
-Policy API: :meth:`reset`, :meth:`select_action`, :meth:`update`,
+Action chunks (``DartConfig.action_horizon`` H > 1, behaviour cloning only): the actor's
+diffusion runs over H · act_dim, the current control step's action and the next H − 1
+(``rl/bootstrap.py`` labels them from the demo episodes); the critic stays on one action.
+:meth:`select_chunk` gives the whole chunk, :meth:`select_action` its first action (what a
+caller without episode state executes); ``rl/evaluation.seeded_actor`` and the in-diagram
+``PolicySystem`` execute ``action_exec`` of a chunk's actions before sampling the next.
+:meth:`update` (the online phase) needs H = 1.
+
+Policy API: :meth:`reset`, :meth:`select_action`, :meth:`select_chunk`, :meth:`update`,
 :meth:`state_dict` / :meth:`load_state_dict`.
 """
 
@@ -86,7 +94,7 @@ class Dart:
             self.encoder = ObservationEncoder(encoder_config)
             obs_dim = self.encoder.obs_dim
             self.actor = DiffusionActor(DiffusionActorConfig(
-                obs_dim, self.act_dim, hidden=c.hidden, layers=c.layers,
+                obs_dim, self.act_dim * c.action_horizon, hidden=c.hidden, layers=c.layers,
                 scheduler=SchedulerConfig(num_steps=c.diffusion_steps, schedule=c.schedule,
                                           variance=c.variance), prediction=c.prediction))
             self.critic = TwinQ(obs_dim, self.act_dim, c.hidden, c.layers)
@@ -107,29 +115,44 @@ class Dart:
         """No per-episode state: the remaining formula arrives in every observation."""
 
     @torch.no_grad()
-    def act_stored(self, stored: dict[str, np.ndarray], deterministic: bool = False,
-                   generator: torch.Generator | None = None) -> np.ndarray:
-        """Actions (B, act_dim) for stored-form observations (module docstring)."""
+    def chunk_stored(self, stored: dict[str, np.ndarray], deterministic: bool = False,
+                     generator: torch.Generator | None = None) -> np.ndarray:
+        """Action chunks (B, H, act_dim) for stored-form observations (H =
+        ``config.action_horizon``; module docstring)."""
         obs = self.encoder(to_tensors(stored, self.device_))
         sigma = self.config.deploy_sigma if deterministic else self.config.explore_sigma
         a = self.actor.sample(obs, sigma, self.generator if generator is None else generator)
-        return a.cpu().numpy().astype(np.float32)
+        return a.cpu().numpy().astype(np.float32).reshape(len(a), -1, self.act_dim)
+
+    def act_stored(self, stored: dict[str, np.ndarray], deterministic: bool = False,
+                   generator: torch.Generator | None = None) -> np.ndarray:
+        """Actions (B, act_dim) for stored-form observations: each chunk's first."""
+        return self.chunk_stored(stored, deterministic, generator)[:, 0]
+
+    def select_chunk(self, obs: dict, deterministic: bool = False,
+                     seed: int | None = None) -> np.ndarray:
+        """Env observation dict (one or a batch) -> action chunk(s) (H, act_dim) or
+        (B, H, act_dim); ``seed`` as in :meth:`select_action`."""
+        single, batch = as_batch(obs)
+        a = self.act_seeded(self.encoder.compact(batch), deterministic, seed, chunk=True)
+        return a[0] if single else a
 
     def select_action(self, obs: dict, deterministic: bool = False,
                       seed: int | None = None) -> np.ndarray:
-        """Env observation dict (one or a batch) -> action(s). ``seed`` gives a fresh
-        generator (repeatable: the in-diagram PolicySystem passes the same seed);
-        otherwise the learner's own generator advances."""
+        """Env observation dict (one or a batch) -> action(s) (a chunk's first). ``seed``
+        gives a fresh generator (repeatable: the in-diagram PolicySystem passes the same
+        seed); otherwise the learner's own generator advances."""
         single, batch = as_batch(obs)
         a = self.act_seeded(self.encoder.compact(batch), deterministic, seed)
         return a[0] if single else a
 
     def act_seeded(self, stored: dict[str, np.ndarray], deterministic: bool = False,
-                   seed: int | None = None) -> np.ndarray:
-        """``act_stored`` with a fresh generator from ``seed`` (None: the learner's)."""
+                   seed: int | None = None, chunk: bool = False) -> np.ndarray:
+        """``act_stored`` (``chunk``: ``chunk_stored``) with a fresh generator from
+        ``seed`` (None: the learner's)."""
         gen = None if seed is None else torch.Generator(device=self.device_).manual_seed(
             int(seed))
-        return self.act_stored(stored, deterministic, gen)
+        return (self.chunk_stored if chunk else self.act_stored)(stored, deterministic, gen)
 
     # ---- learning ----------------------------------------------------------------------
     def update(self, batch: dict, actor_step: bool = True) -> dict[str, float]:
@@ -142,6 +165,10 @@ class Dart:
         update: actor, encoder and the stored actions stay; ``improved_actions`` are the
         batch's policy actions)."""
         c, dev, gen = self.config, self.device_, self.generator
+        if c.action_horizon != 1:
+            raise ValueError(f"dart.action_horizon {c.action_horizon}: action chunks are "
+                             "for behaviour cloning only (train.py --steps 0); DART's "
+                             "online update needs action_horizon 1")
         self.nets.train()
         obs_t = to_tensors(batch["obs"], dev)
         next_t = to_tensors(batch["next_obs"], dev)

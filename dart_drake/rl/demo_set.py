@@ -28,6 +28,8 @@ class DemoSet:
         # DAgger episode's return is cut at the horizon, so it only feeds BC and TD
         self.mc_rows = np.flatnonzero(ok[np.asarray(episode[: len(buffer)], int)]) \
             if len(ok) else np.zeros(0, int)
+        #: per row, the row index of its episode's last transition (chunk_labels)
+        self.episode_last = episode_last_rows(np.asarray(episode[: len(buffer)]))
 
     def __len__(self) -> int:
         return len(self.buffer)
@@ -62,6 +64,26 @@ class DemoSet:
 
     def sample(self, n: int, rng: np.random.Generator) -> dict:
         return self.buffer.sample(n, rng)
+
+    def chunk_labels(self, index: np.ndarray, horizon: int) -> np.ndarray:
+        """The denoiser's labels of action chunks (``DartConfig.action_horizon``): for
+        each row of ``index``, the labels (``policy_actions``) of it and the next
+        ``horizon`` − 1 rows of its episode, the episode's last label repeated past its
+        end; (len(index), horizon · act_dim)."""
+        index = np.asarray(index, int)
+        rows = np.minimum(index[:, None] + np.arange(int(horizon)),
+                          self.episode_last[index][:, None])
+        return self.buffer.policy_actions[rows].reshape(len(index), -1)
+
+
+def episode_last_rows(episode: np.ndarray) -> np.ndarray:
+    """Per row of an episode-ordered id array, the index of its episode's last row."""
+    episode = np.asarray(episode)
+    if not len(episode):
+        return np.zeros(0, int)
+    starts = np.r_[True, episode[1:] != episode[:-1]]
+    last = np.r_[np.flatnonzero(starts)[1:] - 1, len(episode) - 1]
+    return last[np.cumsum(starts) - 1]
 
 
 def discounted_returns(rewards: np.ndarray, episode: np.ndarray, gamma: float) -> np.ndarray:

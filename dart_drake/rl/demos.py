@@ -150,7 +150,7 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
 
     from dart_drake.envs.dart_env import DartEnv
     from dart_drake.oracle import run_env_episode
-    from dart_drake.rl.evaluation import action_seed
+    from dart_drake.rl.evaluation import seeded_actor
     from dart_drake.rl.loop import build_agent, load_agent, load_planner
     from dart_drake.rl.planner import ContactPlanner
 
@@ -169,8 +169,13 @@ def collect_instance(config, instance_id: str, seeds: list[int], out: str | Path
         agent, _ = load_agent(policy_checkpoint)
         planner = load_planner(policy_checkpoint) if planner is not None else None
 
-        def drive(obs, step, seed):
-            return agent.select_action(obs, deterministic=True, seed=action_seed(seed, step))
+        actors = {}
+
+        def drive(obs, step, seed):  # one seeded_actor per episode (chunked policies)
+            if step == 0 or seed not in actors:
+                actors.clear()
+                actors[seed] = seeded_actor(agent, seed)
+            return actors[seed](obs, step)
     env = RecordingEnv(DartEnv(config=env_cfg), action_noise, drive, oracle_share)
     if planner is not None:
         env.unwrapped.set_mpo_provider(planner.mpo_provider(env_cfg.num_points))

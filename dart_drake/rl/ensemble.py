@@ -31,7 +31,8 @@ import numpy as np
 class PolicyEnsemble:
     """The mean action of ``members`` (objects with ``select_action`` and ``config``,
     e.g. :class:`dart_drake.rl.dart.Dart`). ``config`` is the first member's; setting
-    it (``set_eval_sigma``) passes its ``deploy_sigma`` to every member."""
+    it (``set_eval_sigma``, ``set_eval_exec``) passes its ``deploy_sigma`` and
+    ``action_exec`` to every member."""
 
     def __init__(self, members: Sequence) -> None:
         members = list(members)
@@ -48,12 +49,22 @@ class PolicyEnsemble:
     @config.setter
     def config(self, value) -> None:
         for m in self.members:
-            m.config = replace(m.config, deploy_sigma=value.deploy_sigma)
+            m.config = replace(m.config, deploy_sigma=value.deploy_sigma,
+                               action_exec=getattr(value, "action_exec", 1))
 
     def select_action(self, obs: dict, deterministic: bool = False,
                       seed: int | None = None) -> np.ndarray:
         """The members' mean action for ``obs`` (one observation or a batch); each
         member draws its chain's noise from ``seed`` (the same for all)."""
+        return self._mean(obs, deterministic, seed, chunk=False)
+
+    def select_chunk(self, obs: dict, deterministic: bool = False,
+                     seed: int | None = None) -> np.ndarray:
+        """The members' mean action chunk (``Dart.select_chunk``; equal horizons)."""
+        return self._mean(obs, deterministic, seed, chunk=True)
+
+    def _mean(self, obs: dict, deterministic: bool, seed: int | None,
+              chunk: bool) -> np.ndarray:
         from dart_drake.rl.dart import as_batch
 
         single, batch = as_batch(obs)
@@ -61,11 +72,12 @@ class PolicyEnsemble:
         acts = []
         for m, lead in zip(self.members, self.compact_leader, strict=True):
             if lead is None:  # not a Dart: it encodes for itself
-                acts.append(np.asarray(m.select_action(batch, deterministic, seed)))
+                pick = m.select_chunk if chunk else m.select_action
+                acts.append(np.asarray(pick(batch, deterministic, seed)))
                 continue
             if lead not in stored:
                 stored[lead] = self.members[lead].encoder.compact(batch)
-            acts.append(m.act_seeded(stored[lead], deterministic, seed))
+            acts.append(m.act_seeded(stored[lead], deterministic, seed, chunk=chunk))
         mean = np.mean(np.asarray(acts, np.float64), axis=0)
         return mean[0] if single else mean
 
@@ -143,6 +155,11 @@ def load_policy(checkpoints: str | Path | Sequence[str | Path], device: str = "c
         if agent.act_dim != loaded[0][0].act_dim:
             raise ValueError(f"ensemble member {path} acts in {agent.act_dim} dims, the "
                              f"first ({paths[0]}) in {loaded[0][0].act_dim}")
+        for field in ("action_horizon", "action_exec"):
+            if getattr(cfg.dart, field) != getattr(first.dart, field):
+                raise ValueError(f"ensemble member {path} has dart.{field} "
+                                 f"{getattr(cfg.dart, field)!r}, the first ({paths[0]}) "
+                                 f"{getattr(first.dart, field)!r}")
         if not _same_tensors(planner0, load_run_checkpoint(path).get("planner")):
             raise ValueError(f"ensemble member {path} holds other contact-planner weights "
                              f"than the first ({paths[0]}); the MPO the members see must "

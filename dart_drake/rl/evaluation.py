@@ -40,13 +40,33 @@ def seed_index(env_config: EnvConfig, split: str, instance_id: str) -> int:
     return len(ids) + zlib.crc32(instance_id.encode()) % 100_000
 
 
+def action_exec(agent) -> int:
+    """How many actions of a chunk ``agent`` executes before sampling again
+    (``DartConfig.action_exec``; 1 for a policy without chunks)."""
+    return int(getattr(agent.config, "action_exec", 1))
+
+
 def seeded_actor(agent, episode_seed: int) -> Callable[[dict, int], np.ndarray]:
-    """``act(obs, step)`` for :func:`run_episode`: ``agent``'s action (σ = its
-    ``deploy_sigma``) with the evaluation's noise seed :func:`action_seed` (episode, step)."""
-    def act(obs: dict, step: int) -> np.ndarray:
-        return agent.select_action(obs, deterministic=True,
-                                   seed=action_seed(episode_seed, step))
-    return act
+    """``act(obs, step)`` for :func:`run_episode`, one per episode: ``agent``'s action
+    (σ = its ``deploy_sigma``) with the evaluation's noise seed :func:`action_seed`
+    (episode, step). With ``action_exec`` m > 1 it samples a chunk
+    (``agent.select_chunk``, seed of that step) at the first step it sees of each block
+    [jm, (j + 1)m) and returns the chunk's actions in turn through the block (steps 0, m,
+    2m, … when every step comes to it; a DAgger round's oracle steps skip some)."""
+    m = action_exec(agent)
+    if m == 1:
+        def act(obs: dict, step: int) -> np.ndarray:
+            return agent.select_action(obs, deterministic=True,
+                                       seed=action_seed(episode_seed, step))
+        return act
+    held: dict = {"block": None, "start": 0}
+
+    def act_chunk(obs: dict, step: int) -> np.ndarray:
+        if held["block"] != step // m or step < held["start"]:
+            held.update(block=step // m, start=step, chunk=agent.select_chunk(
+                obs, deterministic=True, seed=action_seed(episode_seed, step)))
+        return held["chunk"][step - held["start"]]
+    return act_chunk
 
 
 def set_eval_sigma(agent, sigma: float | None) -> None:
@@ -58,6 +78,18 @@ def set_eval_sigma(agent, sigma: float | None) -> None:
     if isinstance(sigma, bool) or not isinstance(sigma, (int, float)) or not sigma >= 0:
         raise ValueError(f"sigma must be a number >= 0, got {sigma!r}")
     agent.config = replace(agent.config, deploy_sigma=float(sigma))
+
+
+def set_eval_exec(agent, n: int | None) -> None:
+    """Execute ``n`` actions of each chunk before sampling the next (None: keep the
+    config's ``action_exec``); 1 ≤ n ≤ the policy's ``action_horizon``."""
+    if n is None:
+        return
+    horizon = int(getattr(agent.config, "action_horizon", 1))
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= horizon:
+        raise ValueError(f"action_exec must be an int in [1, {horizon}] (the policy's "
+                         f"action_horizon), got {n!r}")
+    agent.config = replace(agent.config, action_exec=n)
 
 
 def policy_factory(agent) -> Callable:

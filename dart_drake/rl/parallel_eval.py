@@ -20,16 +20,17 @@ _WORKER: dict = {}
 
 
 def _init(checkpoint: str | tuple[str, ...], device: str, threads: int,
-          sigma: float | None) -> None:
+          sigma: float | None, action_exec: int | None = None) -> None:
     import torch
 
     from dart_drake.rl.ensemble import load_policy
-    from dart_drake.rl.evaluation import set_eval_sigma
+    from dart_drake.rl.evaluation import set_eval_exec, set_eval_sigma
     from dart_drake.rl.loop import load_planner
 
     torch.set_num_threads(threads)
     agent, config = load_policy(checkpoint, device)
     set_eval_sigma(agent, sigma)
+    set_eval_exec(agent, action_exec)
     planner = load_planner(checkpoint if isinstance(checkpoint, str) else checkpoint[0])
     _WORKER.update(agent=agent, provider=None if planner is None
                    else planner.mpo_provider(config.env.num_points))
@@ -51,12 +52,14 @@ def evaluate_parallel(checkpoint: str | Sequence[str], env_config: EnvConfig,
                       device: str = "cpu", in_diagram: bool = False,
                       record_actions: int = 0,
                       progress: Callable[[list[dict]], None] | None = None,
-                      sigma: float | None = None) -> dict[str, dict]:
+                      sigma: float | None = None,
+                      action_exec: int | None = None) -> dict[str, dict]:
     """``splits``: split → instance ids. Returns split → the dict
     :func:`~dart_drake.rl.evaluation.evaluate_policy` returns. ``checkpoint``: one path,
     or several for their ensemble (:func:`dart_drake.rl.ensemble.load_policy`).
-    ``progress(episodes)`` is called with each finished instance's episodes; ``sigma``: as
-    :func:`~dart_drake.rl.evaluation.set_eval_sigma`."""
+    ``progress(episodes)`` is called with each finished instance's episodes; ``sigma``,
+    ``action_exec``: as :func:`~dart_drake.rl.evaluation.set_eval_sigma`,
+    :func:`~dart_drake.rl.evaluation.set_eval_exec`."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a positive int, got {workers!r}")
     tasks = [(n, replace(env_config, split=split), split, iid, episodes_per_instance, seed,
@@ -69,7 +72,7 @@ def evaluate_parallel(checkpoint: str | Sequence[str], env_config: EnvConfig,
             else tuple(map(str, checkpoint)))
     ctx = mp.get_context("spawn")
     with ctx.Pool(min(workers, max(len(tasks), 1)), initializer=_init,
-                  initargs=(ckpt, device, threads, sigma)) as pool:
+                  initargs=(ckpt, device, threads, sigma, action_exec)) as pool:
         for order, res in pool.imap_unordered(_run, tasks):
             out[order] = res
             if progress is not None:

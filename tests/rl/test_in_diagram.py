@@ -106,3 +106,35 @@ def test_in_diagram_with_the_planners_mpo_matches_the_gym_path(tiny_checkpoint):
     plain = evaluate_policy(agent, config.env, "unseen", 1, 91, max_instances=1,
                             in_diagram=True, record_actions=4)["episodes"][0]
     assert not np.allclose(plain["actions"], a["actions"], atol=1e-4)
+
+
+def test_a_chunked_policy_acts_the_same_in_the_diagram_and_on_the_gym_path(tmp_path):
+    """dart.action_horizon 4, action_exec 3: evaluate.py's gym path and --in-diagram
+    execute the same chunks; --action-exec 1 re-plans every step from the same first
+    chunk (step 0 agrees, steps 1-2 do not)."""
+    config = load_train_config(filename=str(DEFAULT_TRAIN_CONFIG))
+    config.env.horizon = 6
+    config.dart.hidden, config.dart.layers, config.dart.seed = 64, 2, 5
+    config.dart.action_horizon, config.dart.action_exec = 4, 3
+    config.bootstrap.enabled, config.bootstrap.demos, config.env_steps = True, "none", 0
+    config.__post_init__()
+    torch.manual_seed(5)
+    agent = build_agent(config)
+    path = tmp_path / "chunked.pt"
+    save_atomic({"format": CKPT_FORMAT, "agent": agent.state_dict(),
+                 "config": asdict(config), "commit": "test", "env_steps": 0, "updates": 0},
+                path)
+    gym, _ = evaluate(tmp_path, path)
+    diagram, _ = evaluate(tmp_path, path, "--in-diagram")
+    replan, _ = evaluate(tmp_path, path, "--action-exec", "1")
+    assert (gym["action_horizon"], gym["action_exec"], replan["action_exec"]) == (4, 3, 1)
+    a, b, c = (np.array(r["splits"]["seen"]["episodes"][0]["actions"])
+               for r in (gym, diagram, replan))
+    np.testing.assert_allclose(b, a, atol=1e-6)
+    np.testing.assert_allclose(c[0], a[0], atol=1e-6)
+    assert not np.allclose(c[1:3], a[1:3], atol=1e-4)
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"),
+                          "--checkpoint", str(path), "--action-exec", "5"],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 2 and "--action-exec: action_exec must be an int in [1, 4]" \
+        in res.stderr and "got 5" in res.stderr
