@@ -184,12 +184,15 @@ ENSEMBLE_DIR = "ensemble"
 #: ``*_wide_short`` the wide network at the DEMO_SERIES folder's 20000 updates, ``*_ema``
 #: the named recipe with ``bootstrap.bc_ema`` 0.9999 (``bc_policy``: the weights' moving
 #: average; ``bc_policy_raw``, where kept: the same run's last iterate; ``_seedN``: training
-#: seed N)
+#: seed N), ``*_chunkH`` the named recipe with action chunks of H actions
+#: (``dart.action_horizon``; ``bc_policy_mM``: one BC executing M actions of each chunk,
+#: ``evaluate.py --action-exec M``)
 SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
                   "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
                   "part_more4_wide_seed1", "part_more_wide_dagger1", "part_more_wide_short",
                   "part_more_long_ema", "part_more_wide_seed1_ema", "part_more4_long_ema",
-                  "part_more4_long_ema_seed1")
+                  "part_more4_long_ema_seed1", "part_more4_long_chunk8",
+                  "part_more4_long_chunk4", "part_more4_long_chunk4_seed1")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
 
@@ -302,12 +305,14 @@ def variants_table(train: Path) -> str:
     ``ensemble/`` the mean action of several of those BCs; ``SETTING_SERIES`` one
     other setting each):
     for each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
-    ``eval_<name>.json``), the training data (episodes and transitions of the demos and
-    DAgger rounds), the BC run's in-loop check (1 episode per instance), the evaluation,
-    the same-seed successes against the run's own BC alone with their Fisher p, and
-    whether it reaches the paper's DART, and the validation successes of the folder's
-    ``selection.json`` (the same validation episodes as the run's own choice between BC
-    alone and the final policy, whose BC alone's count is on the first row, unmarked).
+    ``eval_<name>.json``; in a folder without ``selection.json`` also each
+    ``val_<name>.json``, a candidate validated only), the training data (episodes and
+    transitions of the demos and DAgger rounds), the BC run's in-loop check (1 episode per
+    instance), the evaluation, the same-seed successes against the run's own BC alone with
+    their Fisher p, and whether it reaches the paper's DART, and the validation successes of
+    the folder's ``selection.json`` (the same validation episodes as the run's own choice
+    between BC alone and the final policy, whose BC alone's count is on the first row,
+    unmarked).
     Each family's first row is the run's own BC alone (``bootstrap.json``, ``eval_bc.json``)."""
     rows = ["| family | BC alone | demo episodes (transitions) | in-loop check seen / "
             "unseen | evaluation seen / unseen | same seeds as the run's BC alone: "
@@ -319,6 +324,8 @@ def variants_table(train: Path) -> str:
             names = {p.stem.removeprefix("eval_") for p in (run / sub).glob("eval_*.json")}
             names |= {p.name.removesuffix("_bootstrap.json")
                       for p in (run / sub).glob("*_bootstrap.json")}
+            if not (run / sub / "selection.json").exists():  # validated, not evaluated
+                names |= {p.stem.removeprefix("val_") for p in (run / sub).glob("val_*.json")}
             evals += [(f"`{sub}/{n}`", run / sub / f"eval_{n}.json",
                        run / sub / f"{n}_bootstrap.json") for n in sorted(names)]
         if not evals:

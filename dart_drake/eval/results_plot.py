@@ -33,7 +33,7 @@ GROUPS = {"family run: BC alone": ("bc",),
           "part feature (+ the planner target)": DEMO_SERIES,
           "part feature, more BC updates": LONG_SERIES,
           "ensemble of part-feature BCs (mean action)": (ENSEMBLE_DIR,),
-          "part feature, width / demo noise / EMA": SETTING_SERIES}
+          "part feature, width / demo noise / EMA / chunks": SETTING_SERIES}
 
 
 @dataclass(frozen=True)

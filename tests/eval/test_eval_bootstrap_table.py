@@ -218,3 +218,24 @@ def test_variants_table_reads_an_ensembles_validation_record(tmp_path):
             for ln in variants_table(tmp_path).splitlines()[2:]]
     (row,) = [r for r in rows if r[1] == "`ensemble/three`"]  # val_ is no evaluation row
     assert row[2] == "—" and row[4] == "0.850 (34/40) / 0.625 (25/40)" and row[7] == "2/3"
+
+
+def test_variants_table_lists_a_candidate_that_was_only_validated(tmp_path):
+    """A val_<name>.json without eval_<name>.json (a candidate that lost on validation)
+    still gets its row: no evaluation, its validation successes."""
+    run = _run(tmp_path)
+    rec = json.loads((run / "bootstrap.json").read_text())
+    rec["metrics"].update({"bootstrap/demo_episodes": 275.0,
+                           "bootstrap/demo_transitions": 9000.0})
+    (run / "bootstrap.json").write_text(json.dumps(rec))
+    sub = run / "part_more4_long_chunk8"
+    sub.mkdir()
+    _eval(sub / "val_bc_policy_m8.json", [1.0], [0.0])
+    val = json.loads((sub / "val_bc_policy_m8.json").read_text())
+    val["splits"]["seen"]["episodes"] = [{"instance": "faucet/seen/000", "seed": k,
+                                          "success": k < 2} for k in range(6)]
+    (sub / "val_bc_policy_m8.json").write_text(json.dumps(val))
+    rows = [[c.strip() for c in ln.strip("|").split("|")]
+            for ln in variants_table(tmp_path).splitlines()[2:]]
+    (row,) = [r for r in rows if r[1] == "`part_more4_long_chunk8/bc_policy_m8`"]
+    assert row[4] == "—" and row[7] == "2/6"
