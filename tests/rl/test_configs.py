@@ -77,6 +77,18 @@ def test_wide_configs_differ_from_their_part_config_in_width_and_bc_updates_only
         assert wide == part, name
 
 
+def test_chunk_configs_differ_from_their_part_config_in_chunks_bc_updates_and_no_online():
+    for name, chunk, part in _variant_pairs("dart_bootstrap_chunk", "dart_bootstrap_part"):
+        assert chunk.dart.action_horizon > 1 and part.dart.action_horizon == 1, name
+        assert 1 <= chunk.dart.action_exec <= chunk.dart.action_horizon, name
+        assert chunk.env_steps == 0 and chunk.bootstrap.enabled, name  # BC alone
+        assert chunk.bootstrap.bc_updates == 2 * part.bootstrap.bc_updates, name
+        chunk.dart = replace(chunk.dart, action_horizon=1, action_exec=1)
+        chunk.bootstrap = replace(chunk.bootstrap, bc_updates=part.bootstrap.bc_updates)
+        chunk.env_steps = part.env_steps
+        assert chunk == part, name
+
+
 def test_wide_dagger_configs_differ_from_their_wide_config_in_the_dagger_expert_only():
     for name, dag, wide in _variant_pairs("dart_bootstrap_wide_dagger", "dart_bootstrap_wide"):
         assert (dag.bootstrap.dagger_expert, wide.bootstrap.dagger_expert) == ("feedback", ""), name
