@@ -198,44 +198,47 @@ def test_variants_table_compares_each_variant_with_the_runs_bc(tmp_path):
                            "2/2 vs 1/2 (1.00); —", "yes / yes", "30/33 (chosen)"]
 
 
-def test_variants_table_reads_an_ensembles_validation_record(tmp_path):
-    """An ensemble folder has no selection.json: its validation successes come from the
-    val_<name>.json that evaluate.py wrote on validation seeds."""
+def _run_with_demo_counts(tmp_path):
+    """``_run`` with the demo counts the variants table reads in its record."""
     run = _run(tmp_path)
     rec = json.loads((run / "bootstrap.json").read_text())
     rec["metrics"].update({"bootstrap/demo_episodes": 275.0,
                            "bootstrap/demo_transitions": 9000.0})
     (run / "bootstrap.json").write_text(json.dumps(rec))
-    ens = run / "ensemble"
+    return run
+
+
+def _val(path, successes: list[bool]) -> None:
+    """An evaluate.py record on validation seeds with these episode outcomes."""
+    _eval(path, [1.0], [0.0])
+    val = json.loads(path.read_text())
+    val["splits"]["seen"]["episodes"] = [{"instance": "faucet/seen/000", "seed": k,
+                                          "success": ok} for k, ok in enumerate(successes)]
+    path.write_text(json.dumps(val))
+
+
+def _variant_rows(tmp_path) -> list[list[str]]:
+    return [[c.strip() for c in ln.strip("|").split("|")]
+            for ln in variants_table(tmp_path).splitlines()[2:]]
+
+
+def test_variants_table_reads_an_ensembles_validation_record(tmp_path):
+    """An ensemble folder has no selection.json: its validation successes come from the
+    val_<name>.json that evaluate.py wrote on validation seeds."""
+    ens = _run_with_demo_counts(tmp_path) / "ensemble"
     ens.mkdir()
     _eval(ens / "eval_three.json", [0.9, 0.8], [0.75, 0.5])
-    _eval(ens / "val_three.json", [1.0], [0.0])
-    val = json.loads((ens / "val_three.json").read_text())
-    val["splits"]["seen"]["episodes"] = [{"instance": "faucet/seen/000", "seed": k,
-                                          "success": k != 1} for k in range(3)]
-    (ens / "val_three.json").write_text(json.dumps(val))
-    rows = [[c.strip() for c in ln.strip("|").split("|")]
-            for ln in variants_table(tmp_path).splitlines()[2:]]
-    (row,) = [r for r in rows if r[1] == "`ensemble/three`"]  # val_ is no evaluation row
+    _val(ens / "val_three.json", [True, False, True])
+    (row,) = [r for r in _variant_rows(tmp_path) if r[1] == "`ensemble/three`"]  # one row
     assert row[2] == "—" and row[4] == "0.850 (34/40) / 0.625 (25/40)" and row[7] == "2/3"
 
 
 def test_variants_table_lists_a_candidate_that_was_only_validated(tmp_path):
     """A val_<name>.json without eval_<name>.json (a candidate that lost on validation)
     still gets its row: no evaluation, its validation successes."""
-    run = _run(tmp_path)
-    rec = json.loads((run / "bootstrap.json").read_text())
-    rec["metrics"].update({"bootstrap/demo_episodes": 275.0,
-                           "bootstrap/demo_transitions": 9000.0})
-    (run / "bootstrap.json").write_text(json.dumps(rec))
-    sub = run / "part_more4_long_chunk8"
+    sub = _run_with_demo_counts(tmp_path) / "part_more4_long_chunk8"
     sub.mkdir()
-    _eval(sub / "val_bc_policy_m8.json", [1.0], [0.0])
-    val = json.loads((sub / "val_bc_policy_m8.json").read_text())
-    val["splits"]["seen"]["episodes"] = [{"instance": "faucet/seen/000", "seed": k,
-                                          "success": k < 2} for k in range(6)]
-    (sub / "val_bc_policy_m8.json").write_text(json.dumps(val))
-    rows = [[c.strip() for c in ln.strip("|").split("|")]
-            for ln in variants_table(tmp_path).splitlines()[2:]]
+    _val(sub / "val_bc_policy_m8.json", [True, True, False, False, False, False])
+    rows = _variant_rows(tmp_path)
     (row,) = [r for r in rows if r[1] == "`part_more4_long_chunk8/bc_policy_m8`"]
     assert row[4] == "—" and row[7] == "2/6"
