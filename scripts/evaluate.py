@@ -27,7 +27,14 @@ from tqdm import tqdm
 
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, load_train_config
 from dart_drake.rl.ensemble import load_policy
-from dart_drake.rl.evaluation import evaluate_policy, set_eval_exec, set_eval_sigma, success_table
+from dart_drake.rl.evaluation import (
+    action_exec,
+    evaluate_policy,
+    set_eval_exec,
+    set_eval_sigma,
+    success_table,
+    temporal_decay,
+)
 from dart_drake.rl.loop import load_planner, save_untrained
 from dart_drake.rl.parallel_eval import evaluate_parallel
 from dart_drake.rl.replay import record_replay
@@ -68,6 +75,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="a policy with action chunks (dart.action_horizon > 1): execute N "
                         "actions of each chunk before sampling the next (1..horizon; "
                         "default: the checkpoint's dart.action_exec)")
+    p.add_argument("--temporal-decay", type=float, default=None, metavar="K",
+                   help="a policy with action chunks: temporal ensembling (sample a chunk "
+                        "every step, execute the mean of the last horizon chunks' actions "
+                        "for the step, weight exp(-K·i), i = 0 for the oldest; ACT uses "
+                        "0.01). Default: the checkpoint's dart.temporal_decay (none)")
     p.add_argument("--no-progress", action="store_true",
                    help="no tqdm bar; print one line per episode instead (for logs)")
     p.add_argument("--test", action="store_true",
@@ -98,9 +110,10 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(e))
     set_eval_sigma(agent, args.sigma)
     try:
-        set_eval_exec(agent, args.action_exec)
+        set_eval_exec(agent, args.action_exec, args.temporal_decay)
     except ValueError as e:
-        p.error(f"--action-exec: {e}")
+        p.error(f"{'--action-exec' if args.temporal_decay is None else '--temporal-decay'}"
+                f": {e}")
     config = config if args.test else config_ck
     planner = load_planner(args.checkpoint[0])
     checkpoint = args.checkpoint[0] if len(args.checkpoint) == 1 else args.checkpoint
@@ -113,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
               "episodes_per_instance": args.episodes_per_instance,
               "sigma": agent.config.deploy_sigma,
               "action_horizon": int(getattr(agent.config, "action_horizon", 1)),
-              "action_exec": int(getattr(agent.config, "action_exec", 1)),
+              "action_exec": action_exec(agent), "temporal_decay": temporal_decay(agent),
               "in_diagram": bool(args.in_diagram), "planner": planner is not None,
               "command": " ".join(["python", "scripts/evaluate.py", *(argv or sys.argv[1:])]),
               "splits": {}}
@@ -142,7 +155,8 @@ def main(argv: list[str] | None = None) -> int:
         results = evaluate_parallel(checkpoint, config.env, chosen,
                                     args.episodes_per_instance, seed, args.workers,
                                     args.device, args.in_diagram, args.record_actions,
-                                    progress, args.sigma, args.action_exec)
+                                    progress, args.sigma, args.action_exec,
+                                    args.temporal_decay)
     else:
         results = {split: evaluate_policy(
             agent, config.env, split, args.episodes_per_instance, seed, instances=ids,

@@ -25,7 +25,10 @@ derives from the context, nothing is kept on ``self``.
 
 A policy with action chunks (``DartConfig.action_exec`` m > 1) samples a chunk at steps 0,
 m, 2m, … into the ``chunk`` state (its first m actions) and takes each step's action from
-it, as ``rl/evaluation.seeded_actor`` does on the gym path.
+it, as ``rl/evaluation.seeded_actor`` does on the gym path. With temporal ensembling
+(``DartConfig.temporal_decay``) every step samples a chunk; the ``recent`` state holds the
+chunks of the last H steps (row i: sampled i steps ago) and the step's action is their
+``rl/evaluation.temporal_mean``.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
-from dart_drake.rl.evaluation import action_exec, action_seed
+from dart_drake.rl.evaluation import action_exec, action_seed, temporal_decay, temporal_mean
 from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD
 
 #: How long before the end of a control step the policy samples the next action (s).
@@ -46,7 +49,8 @@ class PolicySystem(LeafSystem):
     (the action for the current / coming control step, state ``next``) and
     ``held_action`` (the action in force over the current step, state ``applied``);
     numeric parameter ``episode_seed`` (1); with chunks (m = ``action_exec`` > 1) the
-    state ``chunk`` (m · 26). ``agent``: a :class:`dart_drake.rl.dart.Dart` (or anything
+    state ``chunk`` (m · 26); with temporal ensembling the state ``recent`` (H · H · 26).
+    ``agent``: a :class:`dart_drake.rl.dart.Dart` (or anything
     with ``select_action(obs, deterministic, seed)``; with chunks ``select_chunk``)."""
 
     def __init__(self, agent, deterministic: bool = True,
@@ -63,8 +67,11 @@ class PolicySystem(LeafSystem):
         self._next = self.DeclareDiscreteState(ACTION_SIZE)
         self._applied = self.DeclareDiscreteState(ACTION_SIZE)
         self._exec = action_exec(agent)
-        self._chunk = self.DeclareDiscreteState(self._exec * ACTION_SIZE) \
-            if self._exec > 1 else None
+        self._decay = temporal_decay(agent)
+        self._horizon = int(getattr(agent.config, "action_horizon", 1))
+        size = (self._horizon ** 2 if self._decay is not None else self._exec) * ACTION_SIZE
+        self._chunk = self.DeclareDiscreteState(size) \
+            if self._exec > 1 or self._decay is not None else None
         self.DeclarePeriodicDiscreteUpdateEvent(period, period - EPS, self._sample_next)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._apply)
         self.DeclareStateOutputPort("actions", self._next)
@@ -91,6 +98,8 @@ class PolicySystem(LeafSystem):
             return chunk.reshape(m, ACTION_SIZE)[step % m].copy(), None
         obs = self._obs_port.Eval(context)
         seed = action_seed(self.episode_seed(context), step)
+        if self._decay is not None:
+            return self._mean_action(context, obs, seed, step)
         if m == 1:
             action = self._agent.select_action(obs, deterministic=self._deterministic,
                                                seed=seed)
@@ -101,6 +110,20 @@ class PolicySystem(LeafSystem):
             action, chunk = chunk[0], np.clip(chunk, -1.0, 1.0).reshape(-1)
         # clipped to [-1, 1] as DartEnv.step clips the gym path's actions
         return np.clip(np.asarray(action, float).reshape(ACTION_SIZE), -1.0, 1.0), chunk
+
+    def _mean_action(self, context: Context, obs: dict, seed: int,
+                     step: int) -> tuple[np.ndarray, np.ndarray]:
+        """Temporal ensembling: this step's chunk becomes row 0 of ``recent``; the action
+        is the mean of what the rows sampled at steps ≥ 0 hold for this step."""
+        h = self._horizon
+        old = context.get_discrete_state(self._chunk).get_value().reshape(h, h, ACTION_SIZE)
+        new = np.asarray(self._agent.select_chunk(
+            obs, deterministic=self._deterministic, seed=seed), float).reshape(1, h, -1)
+        recent = np.concatenate([new, old[:-1]])
+        n = min(step + 1, h)
+        action = temporal_mean(np.stack([recent[i, i] for i in reversed(range(n))]),
+                               self._decay)
+        return action, recent.reshape(-1)
 
     def start_episode(self, context: Context) -> np.ndarray:
         """Sample the action of the control step at the context time (t = 0 after a

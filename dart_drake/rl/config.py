@@ -123,6 +123,10 @@ class DartConfig:
       action_exec: how many of a chunk's actions an episode executes before the actor
         samples again (1 ≤ action_exec ≤ action_horizon; ``rl/evaluation.seeded_actor``,
         ``systems/policy_system.PolicySystem``). 1: re-plan every control step.
+      temporal_decay: None (off), or k ≥ 0 for temporal ensembling of chunks (as ACT
+        does; needs action_exec 1): every step samples a chunk and executes the mean of
+        the actions the last H chunks hold for that step, weight exp(−k·i), i = 0 for the
+        oldest chunk (``rl/evaluation.temporal_mean``).
       seed: seed of the learner's torch generator (noise of updates and exploration).
     """
 
@@ -146,6 +150,7 @@ class DartConfig:
     critic_encoder_grad: bool = True
     action_horizon: int = 1
     action_exec: int = 1
+    temporal_decay: float | None = None
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -176,6 +181,14 @@ class DartConfig:
         if self.action_exec > self.action_horizon:
             raise ValueError(f"action_exec ({self.action_exec}) must be <= action_horizon "
                              f"({self.action_horizon}): a chunk holds action_horizon actions")
+        k = self.temporal_decay
+        if k is not None and not (not isinstance(k, bool) and isinstance(k, (int, float))
+                                  and 0 <= k < float("inf") and self.action_horizon > 1
+                                  and self.action_exec == 1):
+            raise ValueError(f"temporal_decay must be None or a finite number >= 0 with "
+                             f"action_horizon > 1 and action_exec 1, got {k!r}"
+                             f" (action_horizon {self.action_horizon}, action_exec "
+                             f"{self.action_exec})")
 
 
 CRITIC_WARM_STARTS = ("mc", "none")

@@ -31,8 +31,8 @@ import numpy as np
 class PolicyEnsemble:
     """The mean action of ``members`` (objects with ``select_action`` and ``config``,
     e.g. :class:`dart_drake.rl.dart.Dart`). ``config`` is the first member's; setting
-    it (``set_eval_sigma``, ``set_eval_exec``) passes its ``deploy_sigma`` and
-    ``action_exec`` to every member."""
+    it (``set_eval_sigma``, ``set_eval_exec``) passes its ``deploy_sigma``,
+    ``action_exec`` and ``temporal_decay`` to every member."""
 
     def __init__(self, members: Sequence) -> None:
         members = list(members)
@@ -50,7 +50,8 @@ class PolicyEnsemble:
     def config(self, value) -> None:
         for m in self.members:
             m.config = replace(m.config, deploy_sigma=value.deploy_sigma,
-                               action_exec=getattr(value, "action_exec", 1))
+                               action_exec=getattr(value, "action_exec", 1),
+                               temporal_decay=getattr(value, "temporal_decay", None))
 
     def select_action(self, obs: dict, deterministic: bool = False,
                       seed: int | None = None) -> np.ndarray:
@@ -155,7 +156,7 @@ def load_policy(checkpoints: str | Path | Sequence[str | Path], device: str = "c
         if agent.act_dim != loaded[0][0].act_dim:
             raise ValueError(f"ensemble member {path} acts in {agent.act_dim} dims, the "
                              f"first ({paths[0]}) in {loaded[0][0].act_dim}")
-        for field in ("action_horizon", "action_exec"):
+        for field in ("action_horizon", "action_exec", "temporal_decay"):
             if getattr(cfg.dart, field) != getattr(first.dart, field):
                 raise ValueError(f"ensemble member {path} has dart.{field} "
                                  f"{getattr(cfg.dart, field)!r}, the first ({paths[0]}) "

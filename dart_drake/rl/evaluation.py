@@ -46,14 +46,40 @@ def action_exec(agent) -> int:
     return int(getattr(agent.config, "action_exec", 1))
 
 
+def temporal_decay(agent) -> float | None:
+    """``DartConfig.temporal_decay`` of ``agent`` (None: no temporal ensembling)."""
+    return getattr(agent.config, "temporal_decay", None)
+
+
+def temporal_mean(actions: np.ndarray, decay: float) -> np.ndarray:
+    """Temporal ensembling's action for a step: the mean of ``actions`` (n, act_dim), what
+    the n chunks that cover the step hold for it, OLDEST chunk first, with weights
+    exp(−decay·i), i = 0 for the oldest (ACT's; each chunk is clipped to [-1, 1] first)."""
+    actions = np.clip(np.asarray(actions, float), -1.0, 1.0)
+    w = np.exp(-float(decay) * np.arange(len(actions)))
+    return (w[:, None] * actions).sum(axis=0) / w.sum()
+
+
 def seeded_actor(agent, episode_seed: int) -> Callable[[dict, int], np.ndarray]:
     """``act(obs, step)`` for :func:`run_episode`, one per episode: ``agent``'s action
     (σ = its ``deploy_sigma``) with the evaluation's noise seed :func:`action_seed`
     (episode, step). With ``action_exec`` m > 1 it samples a chunk
     (``agent.select_chunk``, seed of that step) at the first step it sees of each block
     [jm, (j + 1)m) and returns the chunk's actions in turn through the block (steps 0, m,
-    2m, … when every step comes to it; a DAgger round's oracle steps skip some)."""
-    m = action_exec(agent)
+    2m, … when every step comes to it; a DAgger round's oracle steps skip some). With
+    ``temporal_decay`` k it samples a chunk at every step it sees and returns
+    :func:`temporal_mean` of the chunks sampled at the last H steps."""
+    m, k = action_exec(agent), temporal_decay(agent)
+    if k is not None:
+        horizon = int(agent.config.action_horizon)
+        recent: list[tuple[int, np.ndarray]] = []  # (step sampled, chunk), oldest first
+
+        def act_mean(obs: dict, step: int) -> np.ndarray:
+            recent[:] = [(s, c) for s, c in recent if s < step < s + horizon]
+            recent.append((step, np.asarray(agent.select_chunk(
+                obs, deterministic=True, seed=action_seed(episode_seed, step)), float)))
+            return temporal_mean(np.stack([c[step - s] for s, c in recent]), k)
+        return act_mean
     if m == 1:
         def act(obs: dict, step: int) -> np.ndarray:
             return agent.select_action(obs, deterministic=True,
@@ -80,16 +106,25 @@ def set_eval_sigma(agent, sigma: float | None) -> None:
     agent.config = replace(agent.config, deploy_sigma=float(sigma))
 
 
-def set_eval_exec(agent, n: int | None) -> None:
+def set_eval_exec(agent, n: int | None, decay: float | None = None) -> None:
     """Execute ``n`` actions of each chunk before sampling the next (None: keep the
-    config's ``action_exec``); 1 ≤ n ≤ the policy's ``action_horizon``."""
-    if n is None:
+    config's ``action_exec``); 1 ≤ n ≤ the policy's ``action_horizon``. ``decay`` (None:
+    keep the config's ``temporal_decay``): temporal ensembling with that decay (n must
+    be None or 1)."""
+    if n is None and decay is None:
         return
     horizon = int(getattr(agent.config, "action_horizon", 1))
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= horizon:
+    if n is not None and (isinstance(n, bool) or not isinstance(n, int)
+                          or not 1 <= n <= horizon):
         raise ValueError(f"action_exec must be an int in [1, {horizon}] (the policy's "
                          f"action_horizon), got {n!r}")
-    agent.config = replace(agent.config, action_exec=n)
+    if decay is None:
+        agent.config = replace(agent.config, action_exec=n, temporal_decay=None)
+        return
+    if n not in (None, 1):
+        raise ValueError(f"temporal ensembling samples a chunk every step: action_exec "
+                         f"must be 1, got {n!r}")
+    agent.config = replace(agent.config, action_exec=1, temporal_decay=decay)
 
 
 def policy_factory(agent) -> Callable:

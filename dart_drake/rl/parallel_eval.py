@@ -20,7 +20,8 @@ _WORKER: dict = {}
 
 
 def _init(checkpoint: str | tuple[str, ...], device: str, threads: int,
-          sigma: float | None, action_exec: int | None = None) -> None:
+          sigma: float | None, action_exec: int | None = None,
+          decay: float | None = None) -> None:
     import torch
 
     from dart_drake.rl.ensemble import load_policy
@@ -30,7 +31,7 @@ def _init(checkpoint: str | tuple[str, ...], device: str, threads: int,
     torch.set_num_threads(threads)
     agent, config = load_policy(checkpoint, device)
     set_eval_sigma(agent, sigma)
-    set_eval_exec(agent, action_exec)
+    set_eval_exec(agent, action_exec, decay)
     planner = load_planner(checkpoint if isinstance(checkpoint, str) else checkpoint[0])
     _WORKER.update(agent=agent, provider=None if planner is None
                    else planner.mpo_provider(config.env.num_points))
@@ -53,12 +54,14 @@ def evaluate_parallel(checkpoint: str | Sequence[str], env_config: EnvConfig,
                       record_actions: int = 0,
                       progress: Callable[[list[dict]], None] | None = None,
                       sigma: float | None = None,
-                      action_exec: int | None = None) -> dict[str, dict]:
+                      action_exec: int | None = None,
+                      temporal_decay: float | None = None) -> dict[str, dict]:
     """``splits``: split → instance ids. Returns split → the dict
     :func:`~dart_drake.rl.evaluation.evaluate_policy` returns. ``checkpoint``: one path,
     or several for their ensemble (:func:`dart_drake.rl.ensemble.load_policy`).
     ``progress(episodes)`` is called with each finished instance's episodes; ``sigma``,
-    ``action_exec``: as :func:`~dart_drake.rl.evaluation.set_eval_sigma`,
+    ``action_exec``, ``temporal_decay``: as
+    :func:`~dart_drake.rl.evaluation.set_eval_sigma` and
     :func:`~dart_drake.rl.evaluation.set_eval_exec`."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a positive int, got {workers!r}")
@@ -72,7 +75,8 @@ def evaluate_parallel(checkpoint: str | Sequence[str], env_config: EnvConfig,
             else tuple(map(str, checkpoint)))
     ctx = mp.get_context("spawn")
     with ctx.Pool(min(workers, max(len(tasks), 1)), initializer=_init,
-                  initargs=(ckpt, device, threads, sigma, action_exec)) as pool:
+                  initargs=(ckpt, device, threads, sigma, action_exec,
+                                    temporal_decay)) as pool:
         for order, res in pool.imap_unordered(_run, tasks):
             out[order] = res
             if progress is not None:

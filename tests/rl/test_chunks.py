@@ -1,7 +1,8 @@
 """Action chunks (``DartConfig.action_horizon`` / ``action_exec``): the demos' chunk labels
 follow each episode and repeat its last action, BC on them learns the next actions (not
 only the current one), an episode executes ``action_exec`` actions of each chunk before
-sampling again, on the gym path, in DAgger and inside the diagram alike, and the online
+sampling again, on the gym path, in DAgger and inside the diagram alike, temporal
+ensembling executes the weighted mean of the chunks that cover a step, and the online
 update refuses chunks."""
 
 from dataclasses import replace
@@ -15,7 +16,7 @@ from dart_drake.rl.config import DartConfig, TrainConfig
 from dart_drake.rl.dart import Dart
 from dart_drake.rl.demo_set import DemoSet, episode_last_rows
 from dart_drake.rl.ensemble import PolicyEnsemble
-from dart_drake.rl.evaluation import action_seed, seeded_actor, set_eval_exec
+from dart_drake.rl.evaluation import action_seed, seeded_actor, set_eval_exec, temporal_mean
 from dart_drake.systems.command import ACTION_SIZE, CONTROL_PERIOD
 from dart_drake.systems.policy_system import PolicySystem
 from tests.rl.rl_helpers import LTL_LEN, filled_buffer, random_stored, tiny_agent
@@ -105,13 +106,55 @@ def test_seeded_actor_executes_action_exec_actions_of_each_chunk():
     assert agent.config.action_exec == 1
 
 
-def test_policy_system_executes_chunks_as_the_gym_path_does():
+class _SmallChunks(_CountingChunks):
+    """Chunks in [-1, 1] that name their seed and position (temporal_mean clips)."""
+
+    def select_chunk(self, obs, deterministic=False, seed=None):
+        return super().select_chunk(obs, deterministic, seed) / 1000.0
+
+
+def test_temporal_ensembling_means_the_chunks_that_cover_each_step():
+    agent = _SmallChunks(horizon=3, execute=1)
+    set_eval_exec(agent, None, 0.5)
+    assert (agent.config.action_exec, agent.config.temporal_decay) == (1, 0.5)
+
+    def entry(s, t):  # what the chunk sampled at step s holds for step t
+        return (action_seed(9, s) % 1000 + (t - s) / 10) / 1000.0
+
+    def want(t, starts):  # oldest first, weights exp(-0.5 i); an independent sum
+        w = [np.exp(-0.5 * i) for i in range(len(starts))]
+        return sum(wi * entry(s, t) for wi, s in zip(w, starts, strict=True)) / sum(w)
+
+    act = seeded_actor(agent, 9)
+    got = [act({}, t)[0] for t in range(5)]
+    covers = [[0], [0, 1], [0, 1, 2], [1, 2, 3], [2, 3, 4]]
+    np.testing.assert_allclose(got, [want(t, c) for t, c in enumerate(covers)], rtol=1e-12)
+    assert agent.calls == [action_seed(9, t) for t in range(5)]  # a chunk every step
+    # skipped steps (DAgger's oracle steps): only the chunks sampled in the last 3 steps
+    act = seeded_actor(agent, 9)
+    got = [act({}, t)[0] for t in (0, 2, 5)]
+    np.testing.assert_allclose(got, [want(0, [0]), want(2, [0, 2]), want(5, [5])])
+    np.testing.assert_allclose(temporal_mean([[3.0], [-0.5]], 0.0), [0.25])  # clipped to 1
+    with pytest.raises(ValueError, match="action_exec must be 1, got 2"):
+        set_eval_exec(agent, 2, 0.5)
+    set_eval_exec(agent, 2)  # an action_exec alone turns temporal ensembling off
+    assert (agent.config.action_exec, agent.config.temporal_decay) == (2, None)
+    for bad in ({"temporal_decay": -0.1}, {"temporal_decay": float("inf")},
+                {"temporal_decay": 0.1, "action_exec": 2},
+                {"temporal_decay": 0.1, "action_horizon": 1}):
+        kw = {"action_horizon": 4, "action_exec": 1} | bad
+        with pytest.raises(ValueError, match="temporal_decay must be None or a finite"):
+            DartConfig(**kw)
+
+
+@pytest.mark.parametrize("execute, decay", [(3, None), (1, 0.3)])
+def test_policy_system_executes_chunks_as_the_gym_path_does(execute, decay):
     from dart_drake.envs.diagram import ltl_vocabulary
     from dart_drake.rl.config import EncoderConfig
 
     enc = EncoderConfig(vocab_size=len(ltl_vocabulary()))
-    agent = Dart(DartConfig(hidden=64, layers=2, action_horizon=4, action_exec=3), enc,
-                 ACTION_SIZE)
+    agent = Dart(DartConfig(hidden=64, layers=2, action_horizon=4, action_exec=execute,
+                            temporal_decay=decay), enc, ACTION_SIZE)
     rng = np.random.default_rng(0)
     observations = [observation(rng) for _ in range(3)]
     system = PolicySystem(agent)
@@ -131,11 +174,15 @@ def test_policy_system_executes_chunks_as_the_gym_path_does():
         got.append(system.GetOutputPort("actions").Eval(ctx).copy())
         want.append(gym(obs, t))
     np.testing.assert_allclose(np.array(got), np.array(want), atol=1e-6)
-    # steps 1, 2 come from step 0's chunk (sampled on observation 0), step 3 is new
     chunk0 = agent.select_chunk(observations[0], deterministic=True,
                                 seed=action_seed(1_000_000_123, 0))
-    np.testing.assert_allclose(np.array(got[:3]), chunk0[:3], atol=1e-6)
-    assert not np.allclose(got[3], chunk0[3])
+    if decay is None:
+        # steps 1, 2 come from step 0's chunk (sampled on observation 0), step 3 is new
+        np.testing.assert_allclose(np.array(got[:3]), chunk0[:3], atol=1e-6)
+        assert not np.allclose(got[3], chunk0[3])
+    else:  # step 0 is its chunk's first action; step 1 means two chunks
+        np.testing.assert_allclose(got[0], np.clip(chunk0[0], -1, 1), atol=1e-6)
+        assert not np.allclose(got[1], chunk0[1], atol=1e-4)
 
 
 def test_ensemble_of_chunked_members_averages_their_chunks():
@@ -149,6 +196,8 @@ def test_ensemble_of_chunked_members_averages_their_chunks():
                                atol=1e-6)
     set_eval_exec(ens, 1)
     assert [m.config.action_exec for m in members] == [1, 1]
+    set_eval_exec(ens, None, 0.2)  # temporal ensembling reaches every member
+    assert [m.config.temporal_decay for m in members] == [0.2, 0.2]
 
 
 def test_chunks_are_for_behaviour_cloning_only():

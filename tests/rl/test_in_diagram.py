@@ -133,8 +133,24 @@ def test_a_chunked_policy_acts_the_same_in_the_diagram_and_on_the_gym_path(tmp_p
     np.testing.assert_allclose(b, a, atol=1e-6)
     np.testing.assert_allclose(c[0], a[0], atol=1e-6)
     assert not np.allclose(c[1:3], a[1:3], atol=1e-4)
+    # temporal ensembling: the same means in the diagram as on the gym path
+    mean, _ = evaluate(tmp_path, path, "--temporal-decay", "0.01")
+    mean_diagram, _ = evaluate(tmp_path, path, "--temporal-decay", "0.01", "--in-diagram")
+    assert (mean["action_exec"], mean["temporal_decay"], gym["temporal_decay"]) == (1, 0.01,
+                                                                                   None)
+    d, e = (np.array(r["splits"]["seen"]["episodes"][0]["actions"])
+            for r in (mean, mean_diagram))
+    np.testing.assert_allclose(e, d, atol=1e-6)
+    np.testing.assert_allclose(d[0], c[0], atol=1e-6)
+    assert not np.allclose(d[1:3], c[1:3], atol=1e-4)
     res = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"),
                           "--checkpoint", str(path), "--action-exec", "5"],
                          capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert res.returncode == 2 and "--action-exec: action_exec must be an int in [1, 4]" \
         in res.stderr and "got 5" in res.stderr
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "evaluate.py"),
+                          "--checkpoint", str(path), "--temporal-decay", "0.1",
+                          "--action-exec", "2"],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 2 and "--temporal-decay: temporal ensembling samples a chunk" \
+        " every step: action_exec must be 1, got 2" in res.stderr, res.stderr[-2000:]
