@@ -186,15 +186,17 @@ ENSEMBLE_DIR = "ensemble"
 #: average; ``bc_policy_raw``, where kept: the same run's last iterate; ``_seedN``: training
 #: seed N), ``*_chunkH`` the named recipe with action chunks of H actions
 #: (``dart.action_horizon``; ``bc_policy_mM``: one BC executing M actions of each chunk,
-#: ``evaluate.py --action-exec M``)
+#: ``evaluate.py --action-exec M``; ``bc_policy_teK``: temporal ensembling with decay K;
+#: ``*_chunk4_ensemble``: the chunk BCs of every training seed as one ensemble)
 SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
                   "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
                   "part_more4_wide_seed1", "part_more_wide_dagger1", "part_more_wide_short",
                   "part_more_long_ema", "part_more_wide_seed1_ema", "part_more4_long_ema",
                   "part_more4_long_ema_seed1", "part_more4_long_chunk8",
                   "part_more4_long_chunk4", "part_more4_long_chunk4_seed1",
-                  "part_more4_long_chunk4_seed2",
-                  "part_more4_long_chunk2")
+                  "part_more4_long_chunk4_seed2", "part_more4_long_chunk4_ensemble",
+                  "part_more4_long2_chunk4", "part_more4_wide_chunk4",
+                  "part_more4_long_chunk2", "part_more_wide_seed1_chunk4")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
 
