@@ -195,7 +195,7 @@ SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed
                   "part_more4_long_ema_seed1", "part_more4_long_chunk8",
                   "part_more4_long_chunk4", "part_more4_long_chunk4_seed1",
                   "part_more4_long_chunk4_seed2", "part_more4_long_chunk4_ensemble",
-                  "part_more4_long2_chunk4", "part_more4_wide_chunk4",
+                  "part_more4_long2_chunk4", "part_more4_wide_chunk4", "part_more4_chunk4",
                   "part_more4_long_chunk2", "part_more_wide_seed1_chunk4")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
