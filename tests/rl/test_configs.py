@@ -77,16 +77,28 @@ def test_wide_configs_differ_from_their_part_config_in_width_and_bc_updates_only
         assert wide == part, name
 
 
-def test_chunk_configs_differ_from_their_part_config_in_chunks_bc_updates_and_no_online():
-    for name, chunk, part in _variant_pairs("dart_bootstrap_chunk", "dart_bootstrap_part"):
-        assert chunk.dart.action_horizon > 1 and part.dart.action_horizon == 1, name
+#: per chunk config: the config it adds chunks to, and its other changes (the recipe of the
+#: run it records: Box's part config at twice the BC updates, Laptop's wide one at seed 1)
+CHUNK_BASES = {"box.yaml": ("dart_bootstrap_part", {"bc_updates": 40000}),
+               "laptop.yaml": ("dart_bootstrap_wide", {"seed": 1})}
+
+
+def test_chunk_configs_differ_from_their_base_config_in_chunks_the_recipe_and_no_online():
+    names = sorted(p.name for p in (ROOT / "configs" / "dart_bootstrap_chunk").glob("*.yaml"))
+    assert names == sorted(CHUNK_BASES), names  # a new chunk config names its base here
+    for name, (base_dir, other) in CHUNK_BASES.items():
+        chunk = load_train_config(filename=str(ROOT / "configs" / "dart_bootstrap_chunk" / name))
+        base = load_train_config(filename=str(ROOT / "configs" / base_dir / name))
+        assert chunk.dart.action_horizon > 1 and base.dart.action_horizon == 1, name
         assert 1 <= chunk.dart.action_exec <= chunk.dart.action_horizon, name
         assert chunk.env_steps == 0 and chunk.bootstrap.enabled, name  # BC alone
-        assert chunk.bootstrap.bc_updates == 2 * part.bootstrap.bc_updates, name
+        assert chunk.bootstrap.bc_updates == other.get("bc_updates",
+                                                       base.bootstrap.bc_updates), name
+        assert chunk.seed == other.get("seed", base.seed), name
         chunk.dart = replace(chunk.dart, action_horizon=1, action_exec=1)
-        chunk.bootstrap = replace(chunk.bootstrap, bc_updates=part.bootstrap.bc_updates)
-        chunk.env_steps = part.env_steps
-        assert chunk == part, name
+        chunk.bootstrap = replace(chunk.bootstrap, bc_updates=base.bootstrap.bc_updates)
+        chunk.env_steps, chunk.seed = base.env_steps, base.seed
+        assert chunk == base, name
 
 
 def test_wide_dagger_configs_differ_from_their_wide_config_in_the_dagger_expert_only():
