@@ -26,8 +26,8 @@ derives from the context, nothing is kept on ``self``.
 A policy with action chunks (``DartConfig.action_exec`` m > 1) samples a chunk at steps 0,
 m, 2m, … into the ``chunk`` state (its first m actions) and takes each step's action from
 it, as ``rl/evaluation.seeded_actor`` does on the gym path. With temporal ensembling
-(``DartConfig.temporal_decay``) every step samples a chunk; the ``recent`` state holds the
-chunks of the last H steps (row i: sampled i steps ago) and the step's action is their
+(``DartConfig.temporal_decay``) every step samples a chunk; the ``chunk`` state then holds
+the chunks of the last H steps (row i: sampled i steps ago) and the step's action is their
 ``rl/evaluation.temporal_mean``.
 """
 
@@ -49,7 +49,7 @@ class PolicySystem(LeafSystem):
     (the action for the current / coming control step, state ``next``) and
     ``held_action`` (the action in force over the current step, state ``applied``);
     numeric parameter ``episode_seed`` (1); with chunks (m = ``action_exec`` > 1) the
-    state ``chunk`` (m · 26); with temporal ensembling the state ``recent`` (H · H · 26).
+    state ``chunk`` (m · 26; with temporal ensembling the last H chunks, H · H · 26).
     ``agent``: a :class:`dart_drake.rl.dart.Dart` (or anything
     with ``select_action(obs, deterministic, seed)``; with chunks ``select_chunk``)."""
 
@@ -113,7 +113,7 @@ class PolicySystem(LeafSystem):
 
     def _mean_action(self, context: Context, obs: dict, seed: int,
                      step: int) -> tuple[np.ndarray, np.ndarray]:
-        """Temporal ensembling: this step's chunk becomes row 0 of ``recent``; the action
+        """Temporal ensembling: this step's chunk becomes row 0 of the ``chunk`` state; the action
         is the mean of what the rows sampled at steps ≥ 0 hold for this step."""
         h = self._horizon
         old = context.get_discrete_state(self._chunk).get_value().reshape(h, h, ACTION_SIZE)
