@@ -20,7 +20,9 @@ run finds them done in its checkpoint):
    ``collect_demos.py --action-noise`` the executed actions were disturbed, the labels
    are the oracle's corrections; the critic learns from the executed ones); the LTL
    encoder steps with it (``bootstrap/bc_loss``). With ``bc_ema`` the BC ends on an
-   exponential moving average of its weights (the last iterate kept beside it).
+   exponential moving average of its weights (the last iterate kept beside it). With
+   ``bc_obs_noise`` each BC batch's float inputs get Gaussian noise scaled by each
+   feature's std over the demos (:func:`noisy_obs`; BC only, not the online phase).
 3. **Critic warm start**, ``mc`` (default): both critics regress the discounted
    Monte-Carlo return G_t = Σ_k γ^k r_{t+k} of the demo transitions; the target critic
    is then a copy. Why not TD with the actor fixed: the kept episodes all *terminate*
@@ -141,24 +143,53 @@ def bc_weights(agent: Dart) -> list[torch.Tensor]:
     return [*agent.actor.parameters(), *enc]
 
 
+def feature_stds(demos: DemoSet) -> dict[str, np.ndarray]:
+    """Per float feature key of the demos' stored-form observations (``pn_feat``,
+    ``mpo``, ``proprio``, ``part``), each feature's std over the demo rows (float32, one
+    per column). Left out: integer keys (the LTL tokens) and ``xyz``, the raw points of
+    a fine-tuned PointNet (unordered rows with a 0/1 flag column: jittering them would
+    be a different augmentation)."""
+    n = len(demos)
+    return {k: np.asarray(v[:n], np.float32).std(axis=0)
+            for k, v in demos.buffer.obs.items()
+            if k != "xyz" and np.issubdtype(v.dtype, np.floating)}
+
+
+def noisy_obs(obs: dict[str, np.ndarray], stds: dict[str, np.ndarray], level: float,
+              rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """``obs`` with N(0, (level · std)²) added to each key of ``stds`` (in its dtype);
+    the other keys as they are."""
+    out = dict(obs)
+    for k, s in stds.items():
+        v = obs[k]
+        out[k] = (v.astype(np.float32) + rng.standard_normal(v.shape, np.float32)
+                  * (level * s)).astype(v.dtype)
+    return out
+
+
 def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
                 rng: np.random.Generator, log: LogFn | None = None,
                 log_every: int = 100, ema: float = 0.0,
-                on_raw: Callable[[], None] | None = None) -> dict:
+                on_raw: Callable[[], None] | None = None, obs_noise: float = 0.0) -> dict:
     """``updates`` steps of the denoising loss on the demos' actions (actor + encoder).
 
     ``ema`` > 0 (``BootstrapConfig.bc_ema``) keeps an exponential moving average of
     :func:`bc_weights` (decay ``min(ema, (1 + k) / (10 + k))`` after update k) and ends
     with the agent on it; ``on_raw`` is called just before, with the last iterate in
-    place (the loop saves it as ``bc_policy_raw.pt``)."""
+    place (the loop saves it as ``bc_policy_raw.pt``). ``obs_noise`` > 0
+    (``BootstrapConfig.bc_obs_noise``): :func:`noisy_obs` on each batch, from a stream
+    spawned off ``rng`` (``rng``'s own draws, the batches, are unchanged)."""
     window, losses = [], []
+    stds = feature_stds(demos) if obs_noise > 0 and updates else None
+    noise_rng = rng.spawn(1)[0] if stds is not None else None
     agent.nets.train()
     params = bc_weights(agent)
     shadow = [p.detach().clone() for p in params] if ema > 0 and updates else None
     current = [p.detach() for p in params]  # views: the optimizers step them in place
     for k in range(updates):
         b = demos.sample(batch_size, rng)
-        o = agent.encoder(to_tensors(b["obs"], agent.device_))
+        obs = b["obs"] if stds is None else noisy_obs(b["obs"], stds, obs_noise, noise_rng)
+        o = agent.encoder(to_tensors(obs, agent.device_))
         horizon = agent.config.action_horizon
         labels = b["policy_actions"] if horizon == 1 else demos.chunk_labels(b["index"],
                                                                             horizon)
@@ -235,7 +266,7 @@ def run_bootstrap(agent: Dart, demos: DemoSet, config, rng: np.random.Generator,
     if planner is not None:
         out.update(pretrain_planner(planner, demos, config.planner_rounds))
     out.update(bc_pretrain(agent, demos, config.bc_updates, config.bc_batch_size, rng, log,
-                           config.log_every, config.bc_ema, on_raw))
+                           config.log_every, config.bc_ema, on_raw, config.bc_obs_noise))
     if config.critic_warm_start == "mc":
         out.update(critic_warm_start(agent, demos, config.critic_updates,
                                      config.bc_batch_size, rng, log, config.log_every))

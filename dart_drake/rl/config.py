@@ -222,6 +222,10 @@ class BootstrapConfig:
         average (what ``bc_policy.pt``, the critic warm start and the online phase
         use; warm-up ``min(bc_ema, (1 + k) / (10 + k))`` at update k), and the last
         iterate is kept as ``checkpoints/bc_policy_raw.pt``.
+      bc_obs_noise: input noise during BC: each BC batch's float stored-form features
+        (PointNet feature, o_MP, proprioception, part feature) get Gaussian noise of
+        this many times each feature's std over the demo rows (0 = off). Its own random
+        stream: the batches and the diffusion noise stay those of the run without it.
       critic_warm_start: ``mc``: regress both critics on the demos' discounted
         Monte-Carlo returns (rl/bootstrap.py says why not TD); ``none``.
       critic_updates: steps of the critic warm start.
@@ -252,6 +256,7 @@ class BootstrapConfig:
     bc_updates: int = 2000
     bc_batch_size: int = 256
     bc_ema: float = 0.0
+    bc_obs_noise: float = 0.0
     critic_warm_start: str = "mc"
     critic_updates: int = 500
     planner_rounds: int = 5
@@ -280,6 +285,9 @@ class BootstrapConfig:
                 raise ValueError(f"bootstrap.{name} must be an int >= 0, got {v!r}")
         if isinstance(self.bc_ema, bool) or not 0.0 <= self.bc_ema < 1.0:
             raise ValueError(f"bootstrap.bc_ema must be in [0, 1), got {self.bc_ema!r}")
+        if isinstance(self.bc_obs_noise, bool) or not 0.0 <= self.bc_obs_noise < 10.0:
+            raise ValueError(f"bootstrap.bc_obs_noise must be in [0, 10) (a multiple of each "
+                             f"feature's std), got {self.bc_obs_noise!r}")
         if not self.demo_action_noise >= 0:
             raise ValueError(f"bootstrap.demo_action_noise must be >= 0, got "
                              f"{self.demo_action_noise!r}")

@@ -9,21 +9,8 @@ import torch
 
 from dart_drake.rl.bootstrap import bc_pretrain, critic_warm_start, mixed_train_step
 from dart_drake.rl.config import DEFAULT_TRAIN_CONFIG, BootstrapConfig, load_train_config
-from dart_drake.rl.demo_set import DemoSet, discounted_returns
-from tests.rl.rl_helpers import LTL_LEN, filled_buffer, random_stored, tiny_agent
-
-
-def _demos(agent, n=64, seed=1):
-    rng = np.random.default_rng(seed)
-    obs, nxt = random_stored(rng, n), random_stored(rng, n)
-    acts = np.tile(np.array([[0.6, -0.4, 0.2]], np.float32), (n, 1))  # one expert action
-    episode = np.repeat(np.arange(n // 8), 8)
-    obs["proprio"][:, 0] = np.tile(np.arange(8), n // 8) / 4.0  # the return's argument
-    term = np.zeros(n, bool)
-    term[7::8] = True
-    return DemoSet.from_arrays(agent.encoder.stored_specs(LTL_LEN, 0), agent.act_dim, obs,
-                               nxt, acts, np.ones(n, np.float32), term, episode, 0.5,
-                               [{"instance": "x", "cloud": None, "dgt": None}] * (n // 8))
+from dart_drake.rl.demo_set import discounted_returns
+from tests.rl.rl_helpers import filled_buffer, tiny_agent, tiny_demos
 
 
 def test_discounted_returns_restart_at_each_episode():
@@ -35,7 +22,7 @@ def test_discounted_returns_restart_at_each_episode():
 def test_bc_moves_the_actor_to_the_demo_actions_and_mc_fits_the_returns():
     torch.manual_seed(0)
     agent = tiny_agent(seed=0)
-    demos = _demos(agent)
+    demos = tiny_demos(agent)
     rng = np.random.default_rng(0)
     stored = demos.buffer.gather(np.arange(16))["obs"]
     before = np.abs(agent.act_stored(stored, deterministic=True) - [0.6, -0.4, 0.2]).mean()
@@ -69,7 +56,7 @@ def test_bc_ema_averages_the_iterates_and_keeps_the_last_one_for_on_raw():
     def run(ema, steps):
         torch.manual_seed(0)
         agent = tiny_agent(seed=0)
-        demos, rng = _demos(agent), np.random.default_rng(3)
+        demos, rng = tiny_demos(agent), np.random.default_rng(3)
         seen = {}
         w0 = _bc_weights(agent)
         ws = []
@@ -94,7 +81,7 @@ def test_bc_ema_averages_the_iterates_and_keeps_the_last_one_for_on_raw():
 def test_mixed_step_improves_online_rows_only():
     torch.manual_seed(0)
     agent = tiny_agent(seed=0, action_steps=5, action_lr=0.1)
-    demos, buf = _demos(agent), filled_buffer(agent, 256)
+    demos, buf = tiny_demos(agent), filled_buffer(agent, 256)
     before_online = buf.policy_actions[:256].copy()
     rng = np.random.default_rng(0)
     for _ in range(3):
@@ -120,7 +107,7 @@ def test_mixed_step_improves_online_rows_only():
 
 def test_critic_only_step_trains_the_critic_and_leaves_actor_encoder_and_buffer():
     agent = tiny_agent(seed=2)
-    demos = _demos(agent)
+    demos = tiny_demos(agent)
     buf = filled_buffer(agent, 256, seed=2)
     stored = buf.policy_actions.copy()
     frozen = {n: p.detach().clone() for n, p in [*agent.actor.named_parameters(),
