@@ -12,6 +12,7 @@ Examples:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import tempfile
@@ -56,8 +57,10 @@ def main(argv: list[str] | None = None) -> int:
         missing = [d for d in args.dagger if not (Path(d) / "manifest.json").exists()]
         if missing:
             p.error(f"--dagger: no collect_demos.py output (manifest.json) in {missing}")
-        config.bootstrap.dagger = [*config.bootstrap.dagger, *args.dagger]
     try:
+        if args.dagger:
+            config.bootstrap = dataclasses.replace(
+                config.bootstrap, dagger=[*config.bootstrap.dagger, *args.dagger])
         config.__post_init__()
     except ValueError as e:
         p.error(str(e))

@@ -279,6 +279,11 @@ class BootstrapConfig:
         for d in self.dagger:
             if not isinstance(d, str) or not d:
                 raise ValueError(f"bootstrap.dagger entries must be directories, got {d!r}")
+        dirs = [str(Path(d).resolve()) for d in (self.demos, *self.dagger) if d]
+        twice = sorted({d for d in dirs if dirs.count(d) > 1})
+        if twice:  # e.g. train.py --dagger DIR with DIR already in the config
+            raise ValueError(f"bootstrap.demos and bootstrap.dagger name {twice} more than "
+                             "once: its rows would enter BC twice")
         for name in ("bc_updates", "critic_updates", "planner_rounds", "critic_only_updates"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:

@@ -2,6 +2,9 @@
 Monte-Carlo returns, BC moves the actor to the demos' actions, the MC critic fits the
 returns, mixed batches never rewrite the demos' actions, the config is off by default."""
 
+import subprocess
+import sys
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -209,3 +212,22 @@ def test_part_frame_dgt_needs_demos_that_store_it():
         episode_dgt(ep, "part")
     ep["dgt_part"] = np.zeros(3)
     np.testing.assert_array_equal(episode_dgt(ep, "part"), np.zeros(3))
+
+
+def test_a_demo_directory_named_twice_is_an_error_that_names_it(tmp_path):
+    with pytest.raises(ValueError, match="more than once.*rows would enter BC twice"):
+        BootstrapConfig(enabled=True, demos="runs/d", dagger=["runs/e", "runs/./d"])
+    BootstrapConfig(enabled=True, demos="runs/d", dagger=["runs/e"])  # distinct: fine
+    # train.py --dagger DIR with DIR already in the config's bootstrap.dagger
+    extra = tmp_path / "extra"
+    extra.mkdir()
+    (extra / "manifest.json").write_text("{}")
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(f"bootstrap:\n  enabled: true\n  demos: {tmp_path / 'demos'}\n"
+                   f"  dagger:\n  - {extra}\n")
+    r = subprocess.run([sys.executable, "scripts/train.py", "--config", str(cfg),
+                        "--dagger", str(extra), "--steps", "0", "--out",
+                        str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "more than once" in r.stderr and str(extra) in r.stderr, \
+        r.stderr
+    assert not (tmp_path / "out").exists()
