@@ -188,7 +188,8 @@ ENSEMBLE_DIR = "ensemble"
 #: (``dart.action_horizon``; ``bc_policy_mM``: one BC executing M actions of each chunk,
 #: ``evaluate.py --action-exec M``; ``bc_policy_teK``: temporal ensembling with decay K;
 #: ``*_chunk4_ensemble``: the chunk BCs of every training seed as one ensemble;
-#: ``part_demos150_*``: 150 oracle demos per instance)
+#: ``part_demos150_*``: 150 oracle demos per instance; ``*_obsnoise01``: with
+#: ``bootstrap.bc_obs_noise`` 0.1)
 SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
                   "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
                   "part_more4_wide_seed1", "part_more_wide_dagger1", "part_more_wide_short",
@@ -198,7 +199,9 @@ SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed
                   "part_more4_long_chunk4_seed2", "part_more4_long_chunk4_ensemble",
                   "part_more4_long2_chunk4", "part_more4_wide_chunk4", "part_more4_chunk4",
                   "part_demos150_long_chunk4",
-                  "part_more4_long_chunk2", "part_more_wide_seed1_chunk4")
+                  "part_more4_long_chunk2", "part_more_wide_seed1_chunk4",
+                  "part_more4_long_chunk4_obsnoise01",
+                  "part_more4_long_chunk4_seed1_obsnoise01")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
 

@@ -22,7 +22,8 @@ run finds them done in its checkpoint):
    encoder steps with it (``bootstrap/bc_loss``). With ``bc_ema`` the BC ends on an
    exponential moving average of its weights (the last iterate kept beside it). With
    ``bc_obs_noise`` each BC batch's float inputs get Gaussian noise scaled by each
-   feature's std over the demos (:func:`noisy_obs`; BC only, not the online phase).
+   feature's std over the demos (:func:`noisy_obs`; BC only, not the online phase);
+   with ``bc_lr_schedule: cosine`` its learning rates anneal (:func:`bc_lr_factor`).
 3. **Critic warm start**, ``mc`` (default): both critics regress the discounted
    Monte-Carlo return G_t = Σ_k γ^k r_{t+k} of the demo transitions; the target critic
    is then a copy. Why not TD with the actor fixed: the kept episodes all *terminate*
@@ -51,6 +52,7 @@ from the demo rows like any transition.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -167,10 +169,29 @@ def noisy_obs(obs: dict[str, np.ndarray], stds: dict[str, np.ndarray], level: fl
     return out
 
 
+def bc_lr_factor(k: int, updates: int, schedule: str) -> float:
+    """The factor on BC's learning rates at update k of ``updates``
+    (``BootstrapConfig.bc_lr_schedule``): 1 for ``constant``; for ``cosine``
+    0.5 · (1 + cos(π k / updates)), 1 at the first update, towards 0 at the last."""
+    if schedule == "constant":
+        return 1.0
+    if schedule == "cosine":
+        return 0.5 * (1.0 + math.cos(math.pi * k / updates))
+    raise ValueError(f"unknown BC learning-rate schedule {schedule!r}")
+
+
+def _scale_lrs(opts: list[torch.optim.Optimizer], base_lrs: list[list[float]],
+               factor: float) -> None:
+    for o, lrs in zip(opts, base_lrs, strict=True):
+        for g, lr in zip(o.param_groups, lrs, strict=True):
+            g["lr"] = lr * factor
+
+
 def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
                 rng: np.random.Generator, log: LogFn | None = None,
                 log_every: int = 100, ema: float = 0.0,
-                on_raw: Callable[[], None] | None = None, obs_noise: float = 0.0) -> dict:
+                on_raw: Callable[[], None] | None = None, obs_noise: float = 0.0,
+                lr_schedule: str = "constant") -> dict:
     """``updates`` steps of the denoising loss on the demos' actions (actor + encoder).
 
     ``ema`` > 0 (``BootstrapConfig.bc_ema``) keeps an exponential moving average of
@@ -178,7 +199,12 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
     with the agent on it; ``on_raw`` is called just before, with the last iterate in
     place (the loop saves it as ``bc_policy_raw.pt``). ``obs_noise`` > 0
     (``BootstrapConfig.bc_obs_noise``): :func:`noisy_obs` on each batch, from a stream
-    spawned off ``rng`` (``rng``'s own draws, the batches, are unchanged)."""
+    spawned off ``rng`` (``rng``'s own draws, the batches, are unchanged).
+    ``lr_schedule``: :func:`bc_lr_factor` scales the actor's and the encoder's rates at
+    each update; they are restored at the end."""
+    bc_lr_factor(0, max(updates, 1), lr_schedule)  # an unknown schedule fails here
+    opts = [o for o in (agent.actor_opt, agent.encoder_opt) if o is not None]
+    base_lrs = [[g["lr"] for g in o.param_groups] for o in opts]
     window, losses = [], []
     stds = feature_stds(demos) if obs_noise > 0 and updates else None
     noise_rng = rng.spawn(1)[0] if stds is not None else None
@@ -187,6 +213,8 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
     shadow = [p.detach().clone() for p in params] if ema > 0 and updates else None
     current = [p.detach() for p in params]  # views: the optimizers step them in place
     for k in range(updates):
+        if lr_schedule != "constant":
+            _scale_lrs(opts, base_lrs, bc_lr_factor(k, updates, lr_schedule))
         b = demos.sample(batch_size, rng)
         obs = b["obs"] if stds is None else noisy_obs(b["obs"], stds, obs_noise, noise_rng)
         o = agent.encoder(to_tensors(obs, agent.device_))
@@ -212,6 +240,7 @@ def bc_pretrain(agent: Dart, demos: DemoSet, updates: int, batch_size: int,
             if log is not None:
                 log({"bootstrap/bc_loss": losses[-1], "bootstrap/bc_updates": float(k + 1)})
             window = []
+    _scale_lrs(opts, base_lrs, 1.0)
     if shadow is not None:
         if on_raw is not None:
             on_raw()
@@ -266,7 +295,8 @@ def run_bootstrap(agent: Dart, demos: DemoSet, config, rng: np.random.Generator,
     if planner is not None:
         out.update(pretrain_planner(planner, demos, config.planner_rounds))
     out.update(bc_pretrain(agent, demos, config.bc_updates, config.bc_batch_size, rng, log,
-                           config.log_every, config.bc_ema, on_raw, config.bc_obs_noise))
+                           config.log_every, config.bc_ema, on_raw, config.bc_obs_noise,
+                           config.bc_lr_schedule))
     if config.critic_warm_start == "mc":
         out.update(critic_warm_start(agent, demos, config.critic_updates,
                                      config.bc_batch_size, rng, log, config.log_every))

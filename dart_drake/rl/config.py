@@ -192,6 +192,8 @@ class DartConfig:
 
 
 CRITIC_WARM_STARTS = ("mc", "none")
+#: BootstrapConfig.bc_lr_schedule's choices (rl/bootstrap.bc_lr_factor).
+BC_LR_SCHEDULES = ("constant", "cosine")
 #: The experts that label demos: the phase-machine oracle and the state-feedback one.
 EXPERTS = ("oracle", "feedback")
 
@@ -222,6 +224,9 @@ class BootstrapConfig:
         average (what ``bc_policy.pt``, the critic warm start and the online phase
         use; warm-up ``min(bc_ema, (1 + k) / (10 + k))`` at update k), and the last
         iterate is kept as ``checkpoints/bc_policy_raw.pt``.
+      bc_lr_schedule: the BC learning rate over its updates: ``constant`` (the
+        optimizers' rates) or ``cosine`` (those times 0.5 · (1 + cos(π k / bc_updates)) at
+        update k, annealed towards 0; the online phase gets the constant rates back).
       bc_obs_noise: input noise during BC: each BC batch's float stored-form features
         (PointNet feature, o_MP, proprioception, part feature) get Gaussian noise of
         this many times each feature's std over the demo rows (0 = off). Its own random
@@ -256,6 +261,7 @@ class BootstrapConfig:
     bc_updates: int = 2000
     bc_batch_size: int = 256
     bc_ema: float = 0.0
+    bc_lr_schedule: str = "constant"
     bc_obs_noise: float = 0.0
     critic_warm_start: str = "mc"
     critic_updates: int = 500
@@ -290,6 +296,9 @@ class BootstrapConfig:
                 raise ValueError(f"bootstrap.{name} must be an int >= 0, got {v!r}")
         if isinstance(self.bc_ema, bool) or not 0.0 <= self.bc_ema < 1.0:
             raise ValueError(f"bootstrap.bc_ema must be in [0, 1), got {self.bc_ema!r}")
+        if self.bc_lr_schedule not in BC_LR_SCHEDULES:
+            raise ValueError(f"bootstrap.bc_lr_schedule must be one of {list(BC_LR_SCHEDULES)}"
+                             f", got {self.bc_lr_schedule!r}")
         if isinstance(self.bc_obs_noise, bool) or not 0.0 <= self.bc_obs_noise < 10.0:
             raise ValueError(f"bootstrap.bc_obs_noise must be in [0, 10) (a multiple of each "
                              f"feature's std), got {self.bc_obs_noise!r}")

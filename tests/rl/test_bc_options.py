@@ -1,13 +1,20 @@
-"""Input noise during behaviour cloning (``bootstrap.bc_obs_noise``, rl/bootstrap.py):
-the noise has the requested size per feature, leaves the tokens alone, changes nothing
-but the inputs (the batches and the diffusion noise are the run's without it), and BC
-still fits the demos with it."""
+"""BC's options in rl/bootstrap.py. Input noise (``bootstrap.bc_obs_noise``): the noise
+has the requested size per feature, leaves the tokens alone, changes nothing but the
+inputs (the batches and the diffusion noise are the run's without it), and BC still fits
+the demos with it. The cosine learning rate (``bootstrap.bc_lr_schedule``): its factors,
+and the optimizers' rates restored after BC."""
 
 import numpy as np
 import pytest
 import torch
 
-from dart_drake.rl.bootstrap import bc_pretrain, bc_weights, feature_stds, noisy_obs
+from dart_drake.rl.bootstrap import (
+    bc_lr_factor,
+    bc_pretrain,
+    bc_weights,
+    feature_stds,
+    noisy_obs,
+)
 from dart_drake.rl.config import BootstrapConfig
 from tests.rl.rl_helpers import tiny_agent, tiny_demos
 
@@ -81,3 +88,31 @@ def test_bc_with_input_noise_still_fits_the_demo_actions():
 def test_config_rejects_a_bad_noise_level_and_names_it(bad):
     with pytest.raises(ValueError, match=f"bc_obs_noise.*{bad!r}"):
         BootstrapConfig(bc_obs_noise=bad)
+
+
+def test_cosine_bc_lr_factor_anneals_from_one_towards_zero():
+    assert bc_lr_factor(0, 10, "constant") == bc_lr_factor(9, 10, "constant") == 1.0
+    f = [bc_lr_factor(k, 4, "cosine") for k in range(4)]
+    np.testing.assert_allclose(f, [1.0, (1 + np.sqrt(0.5)) / 2, 0.5, (1 - np.sqrt(0.5)) / 2])
+    with pytest.raises(ValueError, match="'linear'"):
+        bc_lr_factor(0, 4, "linear")
+
+
+def test_cosine_bc_steps_with_the_annealed_rate_and_restores_it():
+    """One cosine update is the constant one (factor 1); the second differs; afterwards
+    the optimizers hold their configured rates again (the online phase's)."""
+    def run(schedule, updates):
+        torch.manual_seed(0)
+        agent = tiny_agent(seed=0)
+        lr0 = [g["lr"] for g in agent.actor_opt.param_groups]
+        bc_pretrain(agent, tiny_demos(agent), updates, 16, np.random.default_rng(3),
+                    lr_schedule=schedule)
+        assert [g["lr"] for g in agent.actor_opt.param_groups] == lr0
+        return [p.detach().clone() for p in bc_weights(agent)]
+
+    for a, b in zip(run("cosine", 1), run("constant", 1), strict=True):
+        torch.testing.assert_close(a, b, rtol=0, atol=0)
+    assert max(float((a - b).abs().max()) for a, b in
+               zip(run("cosine", 2), run("constant", 2), strict=True)) > 1e-7
+    with pytest.raises(ValueError, match="bc_lr_schedule.*'step'"):
+        BootstrapConfig(bc_lr_schedule="step")
