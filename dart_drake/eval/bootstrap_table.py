@@ -22,6 +22,7 @@ import csv
 import json
 from pathlib import Path
 
+from dart_drake.eval.bootstrap_runs import VARIANT_DIRS
 from dart_drake.eval.paired import SPLITS, fisher_p, pair_episodes, paired_split
 from dart_drake.families import family_names
 
@@ -165,47 +166,6 @@ def failure_mode(episode: dict) -> str | None:
     return FAILURE_MODES[2 if float(episode["max_progress"]) < MOVED_PROGRESS else 3]
 
 
-# The part-feature folders that differ only in the number of oracle demos.
-DEMO_SERIES = ("part_feature", "part_more", "part_more2", "part_more3", "part_more4")
-#: the same recipe with more BC updates, on a DEMO_SERIES folder's demos: ``*_long`` twice
-#: (40000), ``*_long2`` four times (80000), ``*_long_seed1`` / ``*_long_seed2`` twice with
-#: training seed 1 / 2
-LONG_SERIES = ("part_more_long", "part_more_long2", "part_more_long_seed1",
-               "part_more_long_seed2", "part_more4_long", "part_more4_long2",
-               "part_more4_long_seed1")
-#: ensembles of a family's committed BCs (``evaluate.py --checkpoint A B ...``, the mean
-#: action; ``dart_drake/rl/ensemble.py``): ``eval_<name>.json`` and, on validation seeds,
-#: ``val_<name>.json``
-ENSEMBLE_DIR = "ensemble"
-#: a LONG_SERIES recipe (``part_more_long``, ``part_more4_long``) with one other setting:
-#: ``*_wide`` a wider, deeper actor and critic (``dart.hidden`` 512, ``dart.layers`` 4;
-#: ``_seedN``: training seed N), ``*_noise3`` demos collected with action noise 0.3
-#: instead of 0.1, ``*_dagger1`` one DAgger round labelled by a second expert,
-#: ``*_wide_short`` the wide network at the DEMO_SERIES folder's 20000 updates, ``*_ema``
-#: the named recipe with ``bootstrap.bc_ema`` 0.9999 (``bc_policy``: the weights' moving
-#: average; ``bc_policy_raw``, where kept: the same run's last iterate; ``_seedN``: training
-#: seed N), ``*_chunkH`` the named recipe with action chunks of H actions
-#: (``dart.action_horizon``; ``bc_policy_mM``: one BC executing M actions of each chunk,
-#: ``evaluate.py --action-exec M``; ``bc_policy_teK``: temporal ensembling with decay K;
-#: ``*_chunk4_ensemble``: the chunk BCs of every training seed as one ensemble;
-#: ``part_demos150_*``: 150 oracle demos per instance; ``*_obsnoise01``: with
-#: ``bootstrap.bc_obs_noise`` 0.1)
-SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
-                  "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
-                  "part_more4_wide_seed1", "part_more_wide_dagger1", "part_more_wide_short",
-                  "part_more_long_ema", "part_more_wide_seed1_ema", "part_more4_long_ema",
-                  "part_more4_long_ema_seed1", "part_more4_long_chunk8",
-                  "part_more4_long_chunk4", "part_more4_long_chunk4_seed1",
-                  "part_more4_long_chunk4_seed2", "part_more4_long_chunk4_ensemble",
-                  "part_more4_long2_chunk4", "part_more4_wide_chunk4", "part_more4_chunk4",
-                  "part_demos150_long_chunk4",
-                  "part_more4_long_chunk2", "part_more_wide_seed1_chunk4",
-                  "part_more4_long_chunk4_obsnoise01",
-                  "part_more4_long_chunk4_seed1_obsnoise01")
-VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
-                *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
-
-
 def run_evaluations(run: Path) -> list[tuple[str, str, Path]]:
     """Every ``evaluate.py`` record of a ``dart_bootstrap_<family>/`` folder as (label,
     kind, path): the run's BC alone (``eval_bc.json``; kind ``bc``) and final policy
@@ -311,8 +271,8 @@ def variants_table(train: Path) -> str:
     train ``part_more/``'s and ``part_more4/``'s data with twice the BC updates,
     ``*_long2/`` with four times, ``*_long_seed1/`` (``*_long_seed2/``) with twice and
     training seed 1 (2);
-    ``ensemble/`` the mean action of several of those BCs; ``SETTING_SERIES`` one
-    other setting each):
+    ``ensemble/`` the mean action of several of those BCs; ``bootstrap_runs.SETTING_SERIES``
+    one other setting each):
     for each BC there (its record ``<name>_bootstrap.json`` and, if it was evaluated,
     ``eval_<name>.json``; in a folder without ``selection.json`` also each
     ``val_<name>.json``, a candidate validated only), the training data (episodes and

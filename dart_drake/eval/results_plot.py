@@ -14,14 +14,13 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from dart_drake.eval.bootstrap_table import (
+from dart_drake.eval.bootstrap_runs import (
     DEMO_SERIES,
     ENSEMBLE_DIR,
     LONG_SERIES,
-    PAPER_DART,
     SETTING_SERIES,
-    run_evaluations,
 )
+from dart_drake.eval.bootstrap_table import PAPER_DART, run_evaluations
 from dart_drake.eval.paired import SPLITS
 
 # Variant folders grouped by what they change, for the colours.
