@@ -29,7 +29,8 @@ ENSEMBLE_DIR = "ensemble"
 #: ``*_chunk4_ensemble``: the chunk BCs of every training seed as one ensemble;
 #: ``part_demos150_*``: 150 oracle demos per instance; ``*_obsnoise01``: with
 #: ``bootstrap.bc_obs_noise`` 0.1; ``*_cosine``: ``bootstrap.bc_lr_schedule`` cosine;
-#: ``part_more4_b512_*``: batch 512 for 20000 updates)
+#: ``part_more4_b512_*``: batch 512 for 20000 updates; ``*_lr6e-4``: actor and encoder
+#: learning rates 6e-4)
 SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed2",
                   "part_more_wide_seed3", "part_more_noise3", "part_more4_wide",
                   "part_more4_wide_seed1", "part_more_wide_dagger1", "part_more_wide_short",
@@ -43,6 +44,6 @@ SETTING_SERIES = ("part_more_wide", "part_more_wide_seed1", "part_more_wide_seed
                   "part_more4_long_chunk4_obsnoise01",
                   "part_more4_long_chunk4_seed1_obsnoise01", "part_more4_b512_chunk4",
                   "part_more4_long_chunk4_cosine", "part_more4_long_chunk4_seed1_cosine",
-                  "part_more_long_chunk4")
+                  "part_more_long_chunk4", "part_more4_long_chunk4_lr6e-4")
 VARIANT_DIRS = ("dagger_chain", "bc_variants", "feedback_chain", "no_time", "mpo_part",
                 *DEMO_SERIES, *LONG_SERIES, ENSEMBLE_DIR, *SETTING_SERIES)
